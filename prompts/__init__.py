@@ -1,0 +1,1 @@
+"""reasonnav.prompts."""
