@@ -45,8 +45,13 @@ class Robot(Protocol):
         """The latest 2D lidar scan, or None before the first one."""
         ...
 
-    def camera_frame(self) -> CameraFrame | None:
-        """The latest pan-tilt RGB-D frame, or None before the first one."""
+    def camera_frame(self, full_resolution: bool = False) -> CameraFrame | None:
+        """The latest pan-tilt RGB-D frame, or None before the first one.
+
+        The detection stream uses the low-resolution stream (default). Reading leaves pass
+        ``full_resolution=True`` for a frame fit for OCR (the simulator renders one on demand;
+        a real camera returns its latest full-size frame).
+        """
         ...
 
     # -- camera head ----------------------------------------------------------------------
@@ -93,8 +98,11 @@ class Robot(Protocol):
         ...
 
     def heard(self) -> str | None:
-        """The transcript of the reply once listening ended: text, "" for silence, None if still
-        listening."""
+        """The transcript of the reply once listening ended.
+
+        Returns:
+            The reply's text, "" for silence (nobody answered), or None while still listening.
+        """
         ...
 
     def press(self, target: str) -> bool:

@@ -1,0 +1,136 @@
+"""``reasonnav bench``: benchmarks that print ratios against a baseline measured in the same run.
+
+Nothing here is asserted in tests: the machines are shared and noisy, so figures are printed with
+the command that produced them and judged by people.
+"""
+
+from __future__ import annotations
+
+import argparse
+import multiprocessing as mp
+import resource
+import sys
+import time
+from typing import Any
+
+
+def _explore_probe(world: Any, time_limit: float, camera: bool, queue: Any) -> None:
+    """Run an exploration episode in a fresh process and report its figures and peak RSS."""
+    import tempfile
+    from pathlib import Path
+
+    from reasonnav.explore import ExploreConfig, run_explore
+
+    with tempfile.TemporaryDirectory() as tmp:
+        res = run_explore(ExploreConfig(world=world, time_limit=time_limit, camera=camera, out_dir=Path(tmp)))
+    peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    queue.put(
+        {
+            "sim_time_s": res.sim_time,
+            "wall_time_s": res.wall_time,
+            "sim_wall_ratio": res.sim_wall_ratio,
+            "explored_m2": res.explored_area,
+            "peak_rss_mb": peak_mb,
+        }
+    )
+
+
+def explore_episode_figures(world: Any, time_limit: float, camera: bool = True) -> dict[str, float]:
+    """Measure one exploration episode in a child process (so its peak memory is its own)."""
+    ctx = mp.get_context("spawn")
+    queue = ctx.Queue()
+    proc = ctx.Process(target=_explore_probe, args=(world, time_limit, camera, queue))
+    proc.start()
+    try:
+        out = queue.get(timeout=max(600.0, time_limit * 2))
+    finally:
+        proc.join(timeout=30)
+        if proc.is_alive():
+            proc.kill()
+    return out
+
+
+def _bench_nav(argv: list[str]) -> int:
+    p = argparse.ArgumentParser(
+        prog="reasonnav bench nav",
+        description="Low-level stream benchmark: (a) sim time / wall time of an exploration episode with the "
+        "camera on, (b) our NavFn-style planner against pyastar2d on the same 1000x1000 grids, (c) frontier "
+        "extraction time on a large map, (d) peak memory of an exploration episode in a 200-room building.",
+    )
+    p.add_argument("--time-limit", type=float, default=120.0, help="simulated seconds per episode (default 120)")
+    p.add_argument("--world", default="hospital", help="world for (a) (default: hospital)")
+    p.add_argument("--rooms", type=int, default=200, help="rooms of the generated building for (d)")
+    p.add_argument("--skip-episodes", action="store_true", help="only (b) and (c)")
+    args = p.parse_args(argv)
+    from reasonnav.navigation.bench import run_nav_bench
+
+    def episode_fn() -> dict[str, Any]:
+        from reasonnav.sim.generator import generate
+
+        a = explore_episode_figures(args.world, args.time_limit, camera=True)
+        big = generate(seed=1, rooms=args.rooms, floors=1)
+        d = explore_episode_figures(big, args.time_limit, camera=True)
+        return {
+            "(a) sim/wall, camera 320x240@5Hz + lidar@10Hz": round(a["sim_wall_ratio"], 2),
+            "(a) target": ">= 30x",
+            f"(d) peak RSS, {args.rooms}-room building (MB)": round(d["peak_rss_mb"], 1),
+            "(d) target": "< 1024 MB",
+        }
+
+    t0 = time.perf_counter()
+    run_nav_bench(out=sys.stdout, episode_fn=None if args.skip_episodes else episode_fn)
+    print(f"bench nav took {time.perf_counter() - t0:.1f} s wall")
+    return 0
+
+
+def _bench_perception(argv: list[str]) -> int:
+    p = argparse.ArgumentParser(
+        prog="reasonnav bench perception",
+        description="Detection precision / recall per label over a scripted drive through the hospital, with the "
+        "default error model and the ideal one, and the tracked landmark position error.",
+    )
+    p.parse_args(argv)
+    from reasonnav.perception.bench import run_perception_bench
+
+    run_perception_bench(out=sys.stdout)
+    return 0
+
+
+def _bench_vlm(argv: list[str]) -> int:
+    p = argparse.ArgumentParser(
+        prog="reasonnav bench vlm",
+        description="Offline reading accuracy on label and sign crops rendered by the simulator over distance and "
+        "angle, and offline decision latency on a 100-landmark memory bank.",
+    )
+    p.parse_args(argv)
+    from reasonnav.vlm.bench import run_vlm_bench
+
+    run_vlm_bench(out=sys.stdout)
+    return 0
+
+
+def _bench_episodes(argv: list[str]) -> int:
+    from reasonnav.evaluation import main as eval_main
+
+    return int(eval_main(argv))
+
+
+BENCHES = {"nav": _bench_nav, "perception": _bench_perception, "vlm": _bench_vlm, "episodes": _bench_episodes}
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Dispatch ``reasonnav bench WHAT [options]``."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if not argv or argv[0] in ("-h", "--help") or argv[0] not in BENCHES:
+        print("usage: reasonnav bench {nav,perception,vlm,episodes} [options]\n")
+        print("  nav          planner vs pyastar2d, frontier extraction, sim/wall ratio, peak memory")
+        print("  perception   detection precision/recall per label, landmark position error")
+        print("  vlm          offline label/sign reading accuracy, decision latency")
+        print("  episodes     the paper's tables over task suites and ablations")
+        print("\nrun 'reasonnav bench WHAT --help' for the options of each.")
+        return 0 if (not argv or argv[0] in ("-h", "--help")) else 2
+    return BENCHES[argv[0]](argv[1:])
+
+
+if __name__ == "__main__":
+    sys.exit(main())

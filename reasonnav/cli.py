@@ -1,0 +1,276 @@
+"""The ``reasonnav`` command line.
+
+Every subcommand imports what it needs lazily, so ``reasonnav --help`` is instant.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+EPILOG = """examples:
+  reasonnav run --world hospital --goal 3027          deliver to room 3027 (offline, no key)
+  reasonnav run --world hospital --goal "Dr. Lee"     find a staff member's office
+  reasonnav explore --world hospital --seed 1         map a floor by closest-frontier exploration
+  reasonnav world show hospital --out out/hospital    floor-plan picture and a camera frame
+  reasonnav world generate --seed 3 --rooms 200 --floors 2 --out big.yaml
+  reasonnav tree --out out/tree                       print the behaviour tree, write dot/svg/png
+  reasonnav bench nav                                 planner / frontier / sim speed ratios
+  reasonnav bench episodes --suite hospital           the paper's tables
+"""
+
+
+class CliError(Exception):
+    """A user error: printed as one line, exit code 2."""
+
+
+def _progress(line: str) -> None:
+    print(line, flush=True)
+
+
+# -- world -----------------------------------------------------------------------------------
+def _cmd_world_show(args: argparse.Namespace) -> int:
+    from reasonnav.sim.floorplan import load_floorplan
+    from reasonnav.sim.show import show_world
+
+    plan = load_floorplan(args.world)
+    paths = show_world(plan, Path(args.out))
+    for p in paths:
+        print(p)
+    return 0
+
+
+def _cmd_world_list(args: argparse.Namespace) -> int:
+    from reasonnav.sim.floorplan import list_worlds
+
+    for name in list_worlds():
+        print(name)
+    return 0
+
+
+def _cmd_world_validate(args: argparse.Namespace) -> int:
+    from reasonnav.sim.floorplan import load_floorplan
+
+    plan = load_floorplan(args.world)
+    rooms = sum(len(f.rooms) for f in plan.floors)
+    print(f"{args.world}: valid ({len(plan.floors)} floor(s), {rooms} rooms, {len(plan.elevators)} elevator(s))")
+    return 0
+
+
+def _cmd_world_generate(args: argparse.Namespace, rest: list[str]) -> int:
+    from reasonnav.sim.generator import main as generate_main
+
+    return int(generate_main(rest))
+
+
+# -- explore ---------------------------------------------------------------------------------
+def _cmd_explore(args: argparse.Namespace) -> int:
+    from reasonnav.explore import ExploreConfig, run_explore
+
+    out = Path(args.out or f"runs/explore-{Path(args.world).stem}-s{args.seed}")
+    cfg = ExploreConfig(world=args.world, seed=args.seed, time_limit=args.time_limit, out_dir=out,
+                        camera=not args.no_camera)
+    res = run_explore(cfg, on_progress=None if args.quiet else _progress)
+    print(
+        f"explored {res.explored_area:.1f} m2 in {res.sim_time:.1f} s sim ({res.wall_time:.1f} s wall, "
+        f"{res.sim_wall_ratio:.1f}x), distance {res.distance:.1f} m, {res.goals} frontier goals "
+        f"({res.failed_goals} failed), {'finished' if res.finished else 'time limit'}"
+    )
+    print(f"log: {res.log_path}\nmap: {res.map_png}")
+    return 0
+
+
+# -- run -------------------------------------------------------------------------------------
+def _cmd_run(args: argparse.Namespace) -> int:
+    from reasonnav.episode import EpisodeConfig, run_episode
+
+    goal = None if args.goal in (None, "", "none", "None") else args.goal
+    tag = (goal or "ask").replace(" ", "_").replace(".", "")
+    out = Path(args.out or f"runs/{Path(args.world).stem}-{tag}-{args.ablation}-s{args.seed}")
+    kwargs = dict(
+        world=args.world,
+        goal=goal,
+        backend=args.backend,
+        ablation=args.ablation,
+        seed=args.seed,
+        time_limit=args.time_limit,
+        out_dir=out,
+        detector=args.detector,
+        speech=args.speech,
+        progress=not args.quiet,
+    )
+    if args.start:
+        kwargs["start"] = _parse_start(args.start)
+    cfg = EpisodeConfig(**kwargs)
+    res = run_episode(cfg, on_progress=None if args.quiet else _progress)
+    verdict = "SUCCESS" if res.success else f"FAILURE ({res.failure_reason})"
+    print(
+        f"{verdict}: duration {res.duration:.1f} s, distance {res.distance:.1f} m, {res.decisions} decisions, "
+        f"{res.vlm_calls} backend calls, wall {res.wall_time:.1f} s (sim/wall {res.sim_wall_ratio:.1f}x)"
+    )
+    print(f"log: {res.log_path}\nmap: {res.map_png}")
+    return 0 if res.success else 1
+
+
+def _parse_start(text: str) -> object:
+    from reasonnav.sim.floorplan import Start
+
+    parts = [p for p in text.replace(",", " ").split() if p]
+    try:
+        vals = [float(p) for p in parts]
+    except ValueError as exc:
+        raise CliError(f"--start must be 'x,y[,yaw_deg[,floor]]' in metres/degrees, got {text!r}") from exc
+    if len(vals) < 2 or len(vals) > 4:
+        raise CliError(f"--start must be 'x,y[,yaw_deg[,floor]]', got {text!r}")
+    x, y = vals[0], vals[1]
+    yaw = vals[2] if len(vals) > 2 else 0.0
+    floor = int(vals[3]) if len(vals) > 3 else None
+    return {"x": x, "y": y, "yaw": yaw, "floor": floor} if floor is None else Start(floor=floor, x=x, y=y, yaw=yaw)
+
+
+# -- tree ------------------------------------------------------------------------------------
+def _cmd_tree(args: argparse.Namespace) -> int:
+    from reasonnav.trees.display import show_tree
+
+    show_tree(out_dir=Path(args.out) if args.out else None, ablation=args.ablation)
+    return 0
+
+
+# -- bench -----------------------------------------------------------------------------------
+def _cmd_bench(args: argparse.Namespace, rest: list[str]) -> int:
+    from reasonnav.bench import main as bench_main
+
+    return int(bench_main([args.what, *rest]))
+
+
+# -- ros -------------------------------------------------------------------------------------
+def _cmd_ros(args: argparse.Namespace, rest: list[str]) -> int:
+    from reasonnav.ros.agent_node import main_ros
+
+    return int(main_ros(rest))
+
+
+def _cmd_sim(args: argparse.Namespace, rest: list[str]) -> int:
+    from reasonnav.ros.sim_node import main_sim
+
+    return int(main_sim(rest))
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of the ``reasonnav`` command (exposed for docs and tests)."""
+    p = argparse.ArgumentParser(
+        prog="reasonnav",
+        description=(
+            "Human-like robot navigation in buildings made for humans: the robot reads room labels and "
+            "signs, asks people, and rides elevators, choosing landmarks with a VLM or the embedded "
+            "offline reasoner (ReasonNav, CoRL 2025). Runs in a pybullet building or on a ROS 2 robot."
+        ),
+        epilog=EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    sub = p.add_subparsers(dest="command", metavar="COMMAND")
+
+    r = sub.add_parser("run", help="run one delivery episode in the simulator (the main job)",
+                       description="Run one delivery episode: the robot is placed in an unseen simulated building and "
+                       "must read the goal room's label within the time limit.")
+    r.add_argument("--world", default="hospital", help="built-in world name or floor-plan YAML (default: hospital)")
+    r.add_argument("--goal", default="3027", help="room number (3027) or staff name ('Dr. Lee'); 'none' to ask a "
+                   "person for the task (default: 3027)")
+    r.add_argument("--start", help="start pose 'x,y[,yaw_deg[,floor]]' in metres (default: the plan's start)")
+    r.add_argument("--backend", default="offline", choices=["offline", "openai", "closest", "random"],
+                   help="decision/reading backend (default: offline, no key or network needed)")
+    r.add_argument("--ablation", default="full",
+                   choices=["full", "no-signs-people", "no-map-image", "no-json", "closest", "random"],
+                   help="the paper's ablations (default: full)")
+    r.add_argument("--seed", type=int, default=0, help="seed for noise, detector errors and NPC wording")
+    r.add_argument("--time-limit", type=float, default=900.0, help="simulated seconds (default: 900, the paper's)")
+    r.add_argument("--detector", default="default", choices=["default", "ideal"],
+                   help="sim detector error model (default: realistic)")
+    r.add_argument("--speech", default="text", choices=["text", "audio"],
+                   help="dialogue channel: text, or real TTS + STT (needs a vosk model)")
+    r.add_argument("--out", help="episode folder (JSONL log, map pictures)")
+    r.add_argument("--quiet", action="store_true", help="no progress lines")
+    r.set_defaults(func=_cmd_run)
+
+    e = sub.add_parser("explore", help="closest-frontier exploration of a simulated floor",
+                       description="Map a floor with the lidar by repeatedly driving to the closest frontier.")
+    e.add_argument("--world", default="hospital", help="built-in world or floor-plan YAML (default: hospital)")
+    e.add_argument("--seed", type=int, default=0, help="simulator seed")
+    e.add_argument("--time-limit", type=float, default=900.0, help="simulated seconds (default: 900)")
+    e.add_argument("--no-camera", action="store_true", help="do not render the camera stream (faster)")
+    e.add_argument("--out", help="output folder (JSONL log and map.png)")
+    e.add_argument("--quiet", action="store_true", help="no progress lines")
+    e.set_defaults(func=_cmd_explore)
+
+    w = sub.add_parser("world", help="floor plans: show, validate, list, generate")
+    wsub = w.add_subparsers(dest="world_command", metavar="ACTION")
+    ws = wsub.add_parser("show", help="floor-plan picture and rendered camera frames")
+    ws.add_argument("world", help="built-in world name or floor-plan file")
+    ws.add_argument("--out", default="out/world", help="output folder (default: out/world)")
+    ws.set_defaults(func=_cmd_world_show)
+    wv = wsub.add_parser("validate", help="check a floor-plan file and print a summary")
+    wv.add_argument("world", help="built-in world name or floor-plan file")
+    wv.set_defaults(func=_cmd_world_validate)
+    wl = wsub.add_parser("list", help="list the built-in worlds")
+    wl.set_defaults(func=_cmd_world_list)
+    wg = wsub.add_parser("generate", help="seeded building generator (see: reasonnav world generate --help)",
+                         add_help=False)
+    wg.set_defaults(func=_cmd_world_generate, passthrough=True)
+
+    t = sub.add_parser("tree", help="print the behaviour tree and write dot / svg / png")
+    t.add_argument("--out", help="folder for reasonnav_tree.dot/.svg/.png")
+    t.add_argument("--ablation", default="full", help="ablation to build the tree for")
+    t.set_defaults(func=_cmd_tree)
+
+    b = sub.add_parser("bench", help="benchmarks: nav, perception, vlm, episodes (see: reasonnav bench WHAT --help)",
+                       add_help=False)
+    b.add_argument("what", nargs="?", default="--help", help="nav | perception | vlm | episodes")
+    b.set_defaults(func=_cmd_bench, passthrough=True)
+
+    ro = sub.add_parser("ros", help="the agent as a ROS 2 node on a real robot (see: reasonnav ros --help)",
+                        add_help=False)
+    ro.set_defaults(func=_cmd_ros, passthrough=True)
+    si = sub.add_parser("sim", help="serve the pybullet robot over ROS 2 topics (see: reasonnav sim --help)",
+                        add_help=False)
+    si.set_defaults(func=_cmd_sim, passthrough=True)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``reasonnav`` command.
+
+    Returns:
+        The process exit code: 0 success, 1 an episode that failed, 2 a usage or input error.
+    """
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser()
+    args, rest = parser.parse_known_args(argv)
+    if not getattr(args, "command", None):
+        parser.print_help()
+        return 0
+    if getattr(args, "world_command", "x") is None:
+        parser.parse_args([args.command, "--help"])
+    try:
+        if getattr(args, "passthrough", False):
+            return args.func(args, rest)
+        if rest:
+            parser.error(f"unrecognized arguments: {' '.join(rest)}")
+        return args.func(args)
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+    except CliError as exc:
+        print(f"reasonnav: error: {exc}", file=sys.stderr)
+        return 2
+    except Exception as exc:  # noqa: BLE001 - user-facing errors get one clear line
+        from reasonnav.errors import is_user_error
+
+        if is_user_error(exc):
+            print(f"reasonnav: error: {exc}", file=sys.stderr)
+            return 2
+        raise
+
+
+if __name__ == "__main__":
+    sys.exit(main())
