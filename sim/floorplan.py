@@ -9,9 +9,17 @@ corridor it opens on.
 
 from __future__ import annotations
 
-from typing import Literal
+import importlib.resources
+import json
+import math
+import re
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 Rect = tuple[float, float, float, float]
 Point = tuple[float, float]
@@ -204,7 +212,7 @@ class FloorPlan(_Strict):
     start: Start
 
     def floor(self, level: int) -> Floor:
-        """The storey with this level; KeyError if there is none."""
+        """Return the storey with this level; KeyError if there is none."""
         for f in self.floors:
             if f.level == level:
                 return f
@@ -217,3 +225,630 @@ class FloorPlan(_Strict):
                 if r.number == number:
                     return f, r
         raise KeyError(f"no room {number!r} in floor plan {self.name!r}")
+
+
+# ----------------------------------------------------------------------------------------------
+# Errors, loading and dumping
+# ----------------------------------------------------------------------------------------------
+
+_WORLDS_PACKAGE = "reasonnav.sim"
+_WORLDS_FOLDER = "worlds"
+_TOL = 1e-6
+NPC_CLEARANCE = 0.25
+"""Metres of free space an NPC needs around its standing point (its body radius)."""
+START_CLEARANCE = 0.25
+"""Metres of free space the robot needs around its start position."""
+MIN_CORRIDOR_JOIN = 0.6
+"""Metres of shared edge two touching corridors need to count as joined."""
+
+
+@dataclass(frozen=True)
+class PlanIssue:
+    """One problem found in a floor plan.
+
+    Attributes:
+        element: which element, e.g. ``floors[0].rooms[3] (room 3004)``.
+        field: which field of it, e.g. ``door.offset`` ("" when the element as a whole).
+        problem: what is wrong, in words.
+    """
+
+    element: str
+    field: str
+    problem: str
+
+    def __str__(self) -> str:
+        where = f"{self.element}.{self.field}" if self.field else self.element
+        return f"{where}: {self.problem}"
+
+
+class FloorPlanError(ValueError):
+    """A floor plan that cannot be read or is inconsistent.
+
+    The message names the source file, the element and the field of every problem found.
+
+    Attributes:
+        source: the file (or ``<memory>``).
+        issues: the problems found, in file order.
+    """
+
+    def __init__(self, source: str, issues: Sequence[PlanIssue] | str) -> None:
+        if isinstance(issues, str):
+            issues = [PlanIssue("plan", "", issues)]
+        self.source = source
+        self.issues: list[PlanIssue] = list(issues)
+        if len(self.issues) == 1:
+            msg = f"{source}: {self.issues[0]}"
+        else:
+            lines = "\n".join(f"  - {i}" for i in self.issues)
+            msg = f"{source}: {len(self.issues)} problems in floor plan:\n{lines}"
+        super().__init__(msg)
+
+
+def list_worlds() -> list[str]:
+    """Names of the built-in worlds (``sim/worlds/<name>.yaml``), sorted."""
+    folder = importlib.resources.files(_WORLDS_PACKAGE) / _WORLDS_FOLDER
+    names = [p.name.rsplit(".", 1)[0] for p in folder.iterdir() if p.name.endswith((".yaml", ".yml"))]
+    return sorted(names)
+
+
+def _read_text(source: str | Path) -> tuple[str, str, str]:
+    """Resolve ``source`` to (display name, text, format) where format is "yaml" or "json"."""
+    path = Path(source)
+    if path.suffix.lower() in (".yaml", ".yml", ".json") or path.exists():
+        if not path.is_file():
+            raise FloorPlanError(str(source), f"no such floor-plan file (built-in worlds: {', '.join(list_worlds())})")
+        try:
+            text = path.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as exc:
+            raise FloorPlanError(str(source), f"cannot read file: {exc}") from exc
+        return str(source), text, "json" if path.suffix.lower() == ".json" else "yaml"
+    name = str(source)
+    if name not in list_worlds():
+        raise FloorPlanError(
+            name, f"not a floor-plan file nor a built-in world (built-in worlds: {', '.join(list_worlds())})"
+        )
+    res = importlib.resources.files(_WORLDS_PACKAGE) / _WORLDS_FOLDER / f"{name}.yaml"
+    return f"{name}.yaml", res.read_text(encoding="utf-8"), "yaml"
+
+
+def load_floorplan(source: str | Path) -> FloorPlan:
+    """Load and validate a floor plan.
+
+    Args:
+        source: a path to a ``.yaml``/``.yml``/``.json`` file, or the name of a built-in world
+            (see :func:`list_worlds`, e.g. ``"hospital"``).
+
+    Returns:
+        The validated plan.
+
+    Raises:
+        FloorPlanError: unreadable file, bad syntax, unknown keys, wrong types, missing fields, or
+            any semantic problem found by :func:`validate_plan`.
+    """
+    display, text, fmt = _read_text(source)
+    try:
+        data = json.loads(text) if fmt == "json" else yaml.safe_load(text)
+    except json.JSONDecodeError as exc:
+        raise FloorPlanError(display, f"invalid JSON at line {exc.lineno} column {exc.colno}: {exc.msg}") from exc
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1} column {mark.column + 1}" if mark is not None else ""
+        problem = getattr(exc, "problem", None) or str(exc)
+        raise FloorPlanError(display, f"invalid YAML{where}: {problem}") from exc
+    plan = plan_from_data(data, source=display)
+    validate_plan(plan, source=display)
+    return plan
+
+
+def plan_from_data(data: Any, source: str = "<memory>") -> FloorPlan:
+    """Build a :class:`FloorPlan` from parsed YAML/JSON data, with readable errors.
+
+    Only the schema is checked here (keys, types, required fields); see :func:`validate_plan`.
+
+    Raises:
+        FloorPlanError: naming the element and field of every schema error.
+    """
+    if not isinstance(data, dict):
+        raise FloorPlanError(source, f"the top level must be a mapping of fields, got {type(data).__name__}")
+    try:
+        return FloorPlan.model_validate(data)
+    except ValidationError as exc:
+        issues = [_issue_from_pydantic(err, data) for err in exc.errors()]
+        raise FloorPlanError(source, issues) from None
+
+
+def dump_floorplan(plan: FloorPlan, path: str | Path) -> None:
+    """Write a plan as YAML (``.yaml``/``.yml``) or JSON (``.json``); fields left at defaults are omitted."""
+    path = Path(path)
+    data = plan.model_dump(mode="json", exclude_defaults=True)
+    # ``start`` and ``name`` have no defaults and stay; keep the key order of the model.
+    if path.suffix.lower() == ".json":
+        path.write_text(json.dumps(data, indent=2) + "\n", encoding="utf-8")
+    else:
+        path.write_text(yaml.safe_dump(data, sort_keys=False, default_flow_style=None, width=110), encoding="utf-8")
+
+
+_LIST_LABELS = {
+    "floors": ("level", "floor"),
+    "rooms": ("number", "room"),
+    "corridors": ("id", "corridor"),
+    "signs": ("id", "sign"),
+    "posters": ("id", "poster"),
+    "npcs": ("id", "npc"),
+    "elevators": ("id", "elevator"),
+}
+
+
+def _describe(name: str, index: int, item: Any) -> str:
+    label = f"{name}[{index}]"
+    key, word = _LIST_LABELS.get(name, ("", ""))
+    if key and isinstance(item, dict) and item.get(key) is not None:
+        label += f" ({word} {item[key]})"
+    return label
+
+
+def _issue_from_pydantic(err: dict[str, Any], data: Any) -> PlanIssue:
+    loc = list(err.get("loc", ()))
+    elem_parts: list[str] = []
+    field_parts: list[str] = []
+    node: Any = data
+    i = 0
+    # Walk the location: "<list name>, <index>" pairs of known element lists make the element.
+    while i < len(loc):
+        part = loc[i]
+        nxt = loc[i + 1] if i + 1 < len(loc) else None
+        if (
+            not field_parts
+            and isinstance(part, str)
+            and part in _LIST_LABELS
+            and isinstance(nxt, int)
+            and isinstance(node, dict)
+        ):
+            seq = node.get(part)
+            item = seq[nxt] if isinstance(seq, list) and 0 <= nxt < len(seq) else None
+            elem_parts.append(_describe(part, nxt, item))
+            node = item
+            i += 2
+            continue
+        field_parts.append(f"[{part}]" if isinstance(part, int) else str(part))
+        i += 1
+    element = ".".join(elem_parts) or "plan"
+    field = ".".join(field_parts).replace(".[", "[")
+    etype = err.get("type", "")
+    msg = err.get("msg", "invalid value")
+    if etype == "extra_forbidden":
+        problem = f"unknown key {field_parts[-1]!r}" if field_parts else "unknown key"
+    elif etype == "missing":
+        problem = "required field is missing"
+    elif etype == "too_short" and field.endswith("rows"):
+        problem = "a sign needs at least one row"
+    elif etype == "too_short":
+        problem = f"needs at least one entry ({msg})"
+    else:
+        got = err.get("input")
+        shown = repr(got)
+        if len(shown) > 60:
+            shown = shown[:57] + "..."
+        problem = f"{msg} (got {shown})"
+    return PlanIssue(element, field, problem)
+
+
+# ----------------------------------------------------------------------------------------------
+# Geometry helpers
+# ----------------------------------------------------------------------------------------------
+
+
+def rect_overlap(a: Rect, b: Rect, tol: float = _TOL) -> bool:
+    """Whether two rectangles share interior area (touching edges do not count)."""
+    return min(a[2], b[2]) - max(a[0], b[0]) > tol and min(a[3], b[3]) - max(a[1], b[1]) > tol
+
+
+def rect_contains(rect: Rect, x: float, y: float, tol: float = _TOL) -> bool:
+    """Whether (x, y) lies inside or on the edge of ``rect``."""
+    return rect[0] - tol <= x <= rect[2] + tol and rect[1] - tol <= y <= rect[3] + tol
+
+
+def arrow_yaw(facing: float, arrow: Arrow) -> float:
+    """Global direction of a sign arrow, degrees CCW from East in (-180, 180].
+
+    A viewer reading the sign faces it, i.e. looks along ``facing + 180``. ``forward`` points away
+    from the viewer through the sign, ``backwards`` back toward the viewer (along ``facing``),
+    ``left``/``right`` are the viewer's left and right.
+
+    Args:
+        facing: the direction the sign's face points to, degrees CCW from East.
+        arrow: the arrow glyph.
+    """
+    view = facing + 180.0
+    offset = {"forward": 0.0, "backwards": 180.0, "left": 90.0, "right": -90.0}[arrow]
+    yaw = (view + offset) % 360.0
+    return yaw - 360.0 if yaw > 180.0 else yaw
+
+
+_RANGE_RE = re.compile(r"([A-Za-z]*)(\d+)\s*(?:-|–|to)\s*([A-Za-z]*)(\d+)")
+_NUMBER_RE = re.compile(r"\b([A-Za-z]?\d+)\b")
+
+
+def rooms_in_text(text: str, numbers: Iterable[str]) -> list[str]:
+    """Room numbers (among ``numbers``) that a sign row's text refers to.
+
+    Understands ranges such as ``3001-3012``, ``B201 - B220`` or ``101 to 120`` and single numbers
+    such as ``3027`` separated by commas or spaces. A range covers every room with the same prefix
+    whose numeric part lies between the two ends, inclusive.
+
+    Args:
+        text: the row text.
+        numbers: the known room numbers.
+
+    Returns:
+        The matching room numbers, in the order of ``numbers``.
+    """
+    known = list(numbers)
+    hits: set[str] = set()
+    rest = text
+    for m in _RANGE_RE.finditer(text):
+        p0, n0, p1, n1 = m.group(1), int(m.group(2)), m.group(3) or m.group(1), int(m.group(4))
+        lo, hi = min(n0, n1), max(n0, n1)
+        for num in known:
+            mm = re.fullmatch(r"([A-Za-z]*)(\d+)", num)
+            if mm and mm.group(1).upper() in (p0.upper(), p1.upper()) and lo <= int(mm.group(2)) <= hi:
+                hits.add(num)
+        rest = rest.replace(m.group(0), " ")
+    for m in _NUMBER_RE.finditer(rest):
+        if m.group(1) in known:
+            hits.add(m.group(1))
+    return [n for n in known if n in hits]
+
+
+def _door_gap(rect: Rect, door: Door, t: float) -> Rect:
+    # Imported lazily: layout imports this module.
+    from reasonnav.sim.layout import door_gap
+
+    return door_gap(rect, door, t)
+
+
+def _door_outer_edge(rect: Rect, door: Door, t: float) -> tuple[str, float, float, float]:
+    """Return the gap's outer edge as (axis, coordinate, lo, hi): a segment of constant ``axis``."""
+    gx0, gy0, gx1, gy1 = _door_gap(rect, door, t)
+    if door.wall == "north":
+        return ("y", gy1, gx0, gx1)
+    if door.wall == "south":
+        return ("y", gy0, gx0, gx1)
+    if door.wall == "east":
+        return ("x", gx1, gy0, gy1)
+    return ("x", gx0, gy0, gy1)
+
+
+def _segment_covered(edge: tuple[str, float, float, float], rects: Iterable[Rect]) -> bool:
+    """Whether an axis-aligned segment lies inside the union of ``rects`` (edges included)."""
+    axis, c, lo, hi = edge
+    spans = []
+    for r in rects:
+        if axis == "y" and r[1] - _TOL <= c <= r[3] + _TOL:
+            spans.append((r[0], r[2]))
+        elif axis == "x" and r[0] - _TOL <= c <= r[2] + _TOL:
+            spans.append((r[1], r[3]))
+    reach = lo
+    for a, b in sorted(spans):
+        if a > reach + _TOL:
+            break
+        reach = max(reach, b)
+    return reach >= hi - _TOL
+
+
+def floor_free_rects(plan: FloorPlan, floor: Floor, doors: bool = True) -> list[Rect]:
+    """Free-space rectangles of one floor: corridors, rooms, elevator cars, and door gaps."""
+    rects: list[Rect] = [c.rect for c in floor.corridors] + [r.rect for r in floor.rooms]
+    if doors:
+        rects += [_door_gap(r.rect, r.door, plan.wall_thickness) for r in floor.rooms]
+    for e in plan.elevators:
+        if floor.level in e.floors:
+            rects.append(e.rect)
+            if doors:
+                rects.append(_door_gap(e.rect, e.door, plan.wall_thickness))
+    return rects
+
+
+def in_free_space(rects: Sequence[Rect], x: float, y: float, clearance: float = 0.0) -> bool:
+    """Whether (x, y) and a ring of points ``clearance`` metres around it lie in ``rects``' union."""
+    pts = [(x, y)]
+    if clearance > 0:
+        pts += [
+            (x + clearance * math.cos(a), y + clearance * math.sin(a)) for a in [k * math.pi / 8 for k in range(16)]
+        ]
+    return all(any(rect_contains(r, px, py) for r in rects) for px, py in pts)
+
+
+# ----------------------------------------------------------------------------------------------
+# Semantic validation
+# ----------------------------------------------------------------------------------------------
+
+
+def _rect_issue(rect: Rect) -> str | None:
+    if not all(math.isfinite(v) for v in rect):
+        return f"coordinates must be finite numbers (got {list(rect)})"
+    if rect[0] >= rect[2]:
+        return f"x_min must be < x_max (got [{rect[0]}, {rect[1]}, {rect[2]}, {rect[3]}])"
+    if rect[1] >= rect[3]:
+        return f"y_min must be < y_max (got [{rect[0]}, {rect[1]}, {rect[2]}, {rect[3]}])"
+    return None
+
+
+def _door_fit_issue(rect: Rect, door: Door) -> str | None:
+    length = rect[2] - rect[0] if door.wall in ("north", "south") else rect[3] - rect[1]
+    if door.width <= 0:
+        return f"width must be > 0 m (got {door.width})"
+    if door.offset - door.width / 2 < -_TOL or door.offset + door.width / 2 > length + _TOL:
+        return (
+            f"door (offset {door.offset} m, width {door.width} m) does not fit within the {door.wall} wall "
+            f"({length:.2f} m long): need width/2 <= offset <= {length:.2f} - width/2"
+        )
+    return None
+
+
+def _corridor_components(corridors: Sequence[Corridor]) -> list[list[int]]:
+    """Group corridors joined by overlap or by a shared edge >= MIN_CORRIDOR_JOIN."""
+    n = len(corridors)
+    parent = list(range(n))
+
+    def find(i: int) -> int:
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    for i in range(n):
+        for j in range(i + 1, n):
+            a, b = corridors[i].rect, corridors[j].rect
+            ox = min(a[2], b[2]) - max(a[0], b[0])
+            oy = min(a[3], b[3]) - max(a[1], b[1])
+            if (
+                (ox > _TOL and oy > _TOL)
+                or (ox >= MIN_CORRIDOR_JOIN - _TOL and oy > -_TOL)
+                or (oy >= MIN_CORRIDOR_JOIN - _TOL and ox > -_TOL)
+            ):
+                parent[find(i)] = find(j)
+    groups: dict[int, list[int]] = {}
+    for i in range(n):
+        groups.setdefault(find(i), []).append(i)
+    return list(groups.values())
+
+
+def plan_issues(plan: FloorPlan) -> list[PlanIssue]:
+    """Every semantic problem of a schema-valid plan (empty when the plan is consistent).
+
+    See :func:`validate_plan` for the rules.
+    """
+    issues: list[PlanIssue] = []
+    t = plan.wall_thickness
+
+    def add(element: str, field: str, problem: str) -> None:
+        issues.append(PlanIssue(element, field, problem))
+
+    if not t > 0:
+        add("plan", "wall_thickness", f"must be > 0 m (got {t})")
+    for fname in ("wall_height", "floor_height"):
+        if not getattr(plan, fname) > 0:
+            add("plan", fname, f"must be > 0 m (got {getattr(plan, fname)})")
+
+    levels: dict[int, int] = {}
+    for fi, floor in enumerate(plan.floors):
+        if floor.level in levels:
+            add(
+                f"floors[{fi}] (floor {floor.level})",
+                "level",
+                f"duplicate floor level {floor.level} (also floors[{levels[floor.level]}])",
+            )
+        else:
+            levels[floor.level] = fi
+
+    ids: dict[str, str] = {}
+    numbers: dict[str, str] = {}
+
+    def claim_id(value: str, element: str) -> None:
+        if value in ids:
+            add(element, "id", f"duplicate id {value!r} (also {ids[value]})")
+        else:
+            ids[value] = element
+
+    # Per-element checks and element names.
+    for fi, floor in enumerate(plan.floors):
+        fel = f"floors[{fi}] (floor {floor.level})"
+        cor_el = [f"{fel}.corridors[{ci}] (corridor {c.id})" for ci, c in enumerate(floor.corridors)]
+        room_el = [f"{fel}.rooms[{ri}] (room {r.number})" for ri, r in enumerate(floor.rooms)]
+        good_cor: list[int] = []
+        good_room: list[int] = []
+        for ci, c in enumerate(floor.corridors):
+            claim_id(c.id, cor_el[ci])
+            if (p := _rect_issue(c.rect)) is not None:
+                add(cor_el[ci], "rect", p)
+            else:
+                good_cor.append(ci)
+        for ri, r in enumerate(floor.rooms):
+            if not r.number.strip():
+                add(room_el[ri], "number", "room number must not be empty")
+            if r.number in numbers:
+                add(room_el[ri], "number", f"duplicate room number {r.number!r} (also {numbers[r.number]})")
+            else:
+                numbers[r.number] = room_el[ri]
+            if (p := _rect_issue(r.rect)) is not None:
+                add(room_el[ri], "rect", p)
+                continue
+            good_room.append(ri)
+            if (p := _door_fit_issue(r.rect, r.door)) is not None:
+                add(room_el[ri], "door", p)
+        # Overlaps: rooms overlap nothing; corridors may overlap corridors.
+        for a_i, ri in enumerate(good_room):
+            ra = floor.rooms[ri].rect
+            for rj in good_room[a_i + 1 :]:
+                if rect_overlap(ra, floor.rooms[rj].rect):
+                    add(room_el[rj], "rect", f"overlaps {room_el[ri]}")
+            for ci in good_cor:
+                if rect_overlap(ra, floor.corridors[ci].rect):
+                    add(room_el[ri], "rect", f"overlaps {cor_el[ci]}")
+        # Doors must open onto a corridor.
+        corridor_rects = [floor.corridors[ci].rect for ci in good_cor]
+        for ri in good_room:
+            r = floor.rooms[ri]
+            if t > 0 and _door_fit_issue(r.rect, r.door) is None:
+                if not _segment_covered(_door_outer_edge(r.rect, r.door, t), corridor_rects):
+                    add(
+                        room_el[ri],
+                        "door",
+                        f"door on the {r.door.wall} wall (offset {r.door.offset} m) is on no wall shared with a "
+                        f"corridor: its gap through the {t} m wall does not reach a corridor",
+                    )
+        # Corridors form one network.
+        if len(good_cor) == len(floor.corridors) and len(floor.corridors) > 1:
+            comps = _corridor_components(floor.corridors)
+            if len(comps) > 1:
+                main = max(comps, key=len)
+                for comp in comps:
+                    if comp is main:
+                        continue
+                    for ci in comp:
+                        add(
+                            cor_el[ci],
+                            "rect",
+                            f"not joined to the rest of the corridors (needs an overlap or a shared edge of "
+                            f">= {MIN_CORRIDOR_JOIN} m)",
+                        )
+
+        free = [floor.corridors[ci].rect for ci in good_cor] + [floor.rooms[ri].rect for ri in good_room]
+        if t > 0:
+            free += [_door_gap(floor.rooms[ri].rect, floor.rooms[ri].door, t) for ri in good_room]
+        for e in plan.elevators:
+            if floor.level in e.floors and _rect_issue(e.rect) is None:
+                free.append(e.rect)
+                if t > 0:
+                    free.append(_door_gap(e.rect, e.door, t))
+        for si, s in enumerate(floor.signs):
+            el = f"{fel}.signs[{si}] (sign {s.id})"
+            claim_id(s.id, el)
+            for ki, row in enumerate(s.rows):
+                if not row.text.strip():
+                    add(el, f"rows[{ki}].text", "sign row text must not be empty")
+            _check_plate(add, el, s.pos, s.facing, s.height, plan.wall_height, free)
+        for pi, p in enumerate(floor.posters):
+            el = f"{fel}.posters[{pi}] (poster {p.id})"
+            claim_id(p.id, el)
+            if not p.text.strip():
+                add(el, "text", "poster text must not be empty")
+            _check_plate(add, el, p.pos, p.facing, p.height, plan.wall_height, free)
+        for ni, n in enumerate(floor.npcs):
+            el = f"{fel}.npcs[{ni}] (npc {n.id})"
+            claim_id(n.id, el)
+            if not in_free_space(free, n.pos[0], n.pos[1]):
+                add(el, "pos", f"({n.pos[0]}, {n.pos[1]}) is not inside a corridor or room (free space)")
+            elif not in_free_space(free, n.pos[0], n.pos[1], NPC_CLEARANCE):
+                add(el, "pos", f"({n.pos[0]}, {n.pos[1]}) is closer than {NPC_CLEARANCE} m to a wall")
+            if not 0.0 <= n.wrong_info_rate <= 1.0:
+                add(el, "wrong_info_rate", f"must be within [0, 1] (got {n.wrong_info_rate})")
+            if n.walks_away_after is not None and n.walks_away_after < 0:
+                add(el, "walks_away_after", f"must be >= 0 s (got {n.walks_away_after})")
+
+    # Elevators.
+    for ei, e in enumerate(plan.elevators):
+        el = f"elevators[{ei}] (elevator {e.id})"
+        claim_id(e.id, el)
+        if (p := _rect_issue(e.rect)) is not None:
+            add(el, "rect", p)
+            continue
+        if (p := _door_fit_issue(e.rect, e.door)) is not None:
+            add(el, "door", p)
+        if not e.travel_time > 0:
+            add(el, "travel_time", f"must be > 0 s (got {e.travel_time})")
+        if len(set(e.floors)) != len(e.floors):
+            add(el, "floors", f"lists a floor twice ({e.floors})")
+        for lvl in e.floors:
+            if lvl not in levels:
+                add(el, "floors", f"serves floor {lvl}, which does not exist (floors: {sorted(levels)})")
+                continue
+            fi = levels[lvl]
+            floor = plan.floors[fi]
+            fel = f"floors[{fi}] (floor {lvl})"
+            for ri, r in enumerate(floor.rooms):
+                if _rect_issue(r.rect) is None and rect_overlap(e.rect, r.rect):
+                    add(el, "rect", f"overlaps {fel}.rooms[{ri}] (room {r.number})")
+            for ci, c in enumerate(floor.corridors):
+                if _rect_issue(c.rect) is None and rect_overlap(e.rect, c.rect):
+                    add(el, "rect", f"overlaps {fel}.corridors[{ci}] (corridor {c.id}); a car sits behind a wall")
+            if t > 0 and _door_fit_issue(e.rect, e.door) is None:
+                rects = [c.rect for c in floor.corridors if _rect_issue(c.rect) is None]
+                if not _segment_covered(_door_outer_edge(e.rect, e.door, t), rects):
+                    add(el, "door", f"door on the {e.door.wall} wall does not open onto a corridor on floor {lvl}")
+        for ej in range(ei):
+            o = plan.elevators[ej]
+            if _rect_issue(o.rect) is None and set(o.floors) & set(e.floors) and rect_overlap(o.rect, e.rect):
+                add(el, "rect", f"overlaps elevators[{ej}] (elevator {o.id})")
+
+    # Knowledge and directory.
+    for fi, floor in enumerate(plan.floors):
+        for ni, n in enumerate(floor.npcs):
+            for k, num in enumerate(n.knows):
+                if num not in numbers:
+                    add(
+                        f"floors[{fi}] (floor {floor.level}).npcs[{ni}] (npc {n.id})",
+                        f"knows[{k}]",
+                        f"unknown room {num!r}",
+                    )
+    for name, num in plan.staff.items():
+        if num not in numbers:
+            add("staff", name, f"names unknown room {num!r}")
+
+    # Start pose.
+    s = plan.start
+    if s.floor not in levels:
+        add("start", "floor", f"floor {s.floor} does not exist (floors: {sorted(levels)})")
+    else:
+        floor = plan.floors[levels[s.floor]]
+        free = floor_free_rects(plan, floor)
+        if not in_free_space(free, s.x, s.y):
+            add("start", "x", f"start ({s.x}, {s.y}) is not in free space (a corridor or room) on floor {s.floor}")
+        elif not in_free_space(free, s.x, s.y, START_CLEARANCE):
+            add("start", "x", f"start ({s.x}, {s.y}) is closer than {START_CLEARANCE} m to a wall")
+    return issues
+
+
+def _check_plate(
+    add: Any, el: str, pos: Point, facing: float, height: float, wall_height: float, free: Sequence[Rect]
+) -> None:
+    """Check a sign or poster: inside free space, facing into free space, below the ceiling."""
+    x, y = pos
+    if not in_free_space(free, x, y):
+        add(el, "pos", f"({x}, {y}) is not inside a corridor or room (free space)")
+        return
+    fx = x + 0.3 * math.cos(math.radians(facing))
+    fy = y + 0.3 * math.sin(math.radians(facing))
+    if not in_free_space(free, fx, fy):
+        add(el, "facing", f"face ({facing} deg) points into a wall: the point 0.3 m in front is not free space")
+    if not 0.0 < height < wall_height:
+        add(el, "height", f"must be between 0 and the wall height {wall_height} m (got {height})")
+
+
+def validate_plan(plan: FloorPlan, source: str = "<memory>") -> FloorPlan:
+    """Check a plan's consistency; raise with every problem found.
+
+    Rules: rectangles have ``x_min < x_max`` and ``y_min < y_max``; floor levels, room numbers
+    (across floors) and ids (across the whole plan) are unique; rooms overlap no room, corridor or
+    elevator (corridors may overlap or touch corridors); a floor's corridors form one network; a
+    door fits within its wall and its gap through the wall (:func:`reasonnav.sim.layout.door_gap`)
+    reaches a corridor; every sign has rows with text; signs, posters and NPCs stand in free space
+    (NPCs with :data:`NPC_CLEARANCE`), plates face into free space; elevators serve existing
+    floors, overlap nothing there, and their door opens onto a corridor on each; NPC ``knows`` and
+    the staff directory name existing rooms; the start pose is on an existing floor in free space.
+
+    Args:
+        plan: the plan.
+        source: file name for messages.
+
+    Returns:
+        ``plan`` itself, for chaining.
+
+    Raises:
+        FloorPlanError: listing every problem, each naming element and field.
+    """
+    issues = plan_issues(plan)
+    if issues:
+        raise FloorPlanError(source, issues)
+    return plan
