@@ -31,6 +31,7 @@ class ExploreConfig:
         camera: render the camera stream while exploring (costs wall time; off just maps).
         min_frontier: metres of boundary below which a frontier is ignored.
         frontier_retry_radius: metres; a frontier that failed is not tried again within this radius.
+        settle_time: seconds without any reachable frontier before the floor counts as explored.
     """
 
     world: Any = "hospital"
@@ -41,6 +42,7 @@ class ExploreConfig:
     camera: bool = True
     min_frontier: float = 0.6
     frontier_retry_radius: float = 1.0
+    settle_time: float = 2.0
 
 
 @dataclass
@@ -128,6 +130,7 @@ def run_explore(cfg: ExploreConfig, on_progress: Callable[[str], None] | None = 
     next_report = 0.0
     next_pose_log = 0.0
     active_goal: tuple[float, float] | None = None
+    no_frontier_since: float | None = None
     finished = False
     try:
         while robot.clock() < cfg.time_limit:
@@ -165,9 +168,15 @@ def run_explore(cfg: ExploreConfig, on_progress: Callable[[str], None] | None = 
                     if length < best_len:
                         best, best_len, best_path = f, length, path
                 if best is None:
-                    finished = True
-                    log.write("done", t=now, reason="no reachable frontier left")
-                    break
+                    # A new map needs a few scans before cells read as free: wait before giving up.
+                    if no_frontier_since is None:
+                        no_frontier_since = now
+                    if now - no_frontier_since >= cfg.settle_time:
+                        finished = True
+                        log.write("done", t=now, reason="no reachable frontier left")
+                        break
+                    continue
+                no_frontier_since = None
                 yaw = math.atan2(best.midpoint[1] - pose.y, best.midpoint[0] - pose.x)
                 robot.navigate_to(Pose2D(best.midpoint[0], best.midpoint[1], yaw), tolerance=0.4)
                 active_goal = best.midpoint
