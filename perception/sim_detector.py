@@ -1,0 +1,291 @@
+"""A detector for the simulator that sees only what the camera sees.
+
+Boxes come from the renderer's segmentation image of the frame itself (one box per body id
+present, occlusion included), so a door behind a person or half outside the image gives the
+box a real detector would. Confidence falls with distance (from depth), obliqueness (the surface
+normal fitted to the object's unprojected pixels against the view ray) and partial visibility
+(box touching the image border, few pixels). A seeded error model adds what a real open-vocabulary
+detector does: posters reported as ``directions sign`` or ``room label`` (the paper's most common
+failure, Sec. 4 "Failure analysis"), missed detections, box jitter and low-confidence clutter.
+Scores follow an OWL-like scale (small for signs and labels), so the paper's thresholds apply.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from reasonnav.perception.detector import LABELS, Detection, check_frame
+from reasonnav.perception.filters import plane_normal, unproject_pixels
+from reasonnav.types import CameraFrame
+
+#: World registry label of distractor plates.
+POSTER = "poster"
+
+#: World labels the simulator reports as themselves.
+TRUE_LABELS: frozenset[str] = frozenset(LABELS)
+
+
+def _default_peaks() -> dict[str, float]:
+    # OWL-ViT-like scores for a clear, close, frontal view: people and doors score high, text
+    # plates low (hence the paper's 0.03 / 0.04 thresholds for signs and labels).
+    return {
+        "door": 0.6,
+        "person": 0.7,
+        "directions sign": 0.2,
+        "room label": 0.15,
+        "elevator": 0.55,
+        "button panel": 0.2,
+    }
+
+
+@dataclass
+class SimDetectorConfig:
+    """Visibility and error model of :class:`SimDetector`.
+
+    Attributes:
+        peak_confidence: score for a close, frontal, fully visible object, per label.
+        min_pixels: bodies with fewer visible pixels are not detected.
+        full_pixels: pixel count from which size no longer lowers the score.
+        near_range: metres; no distance penalty up to here.
+        max_range: metres; score reaches zero here (linear in between).
+        oblique_floor: score factor for an edge-on view (1 for frontal, linear in cos(angle)).
+        min_view_cos: views more oblique than this cosine are not detected (plates seen edge-on).
+        border_factor: score factor when the box touches the image border (partly out of view).
+        confidence_noise: relative standard deviation of multiplicative score noise.
+        drop_rate: probability of missing a detectable object in a frame.
+        box_jitter_px: standard deviation of box corner noise, pixels.
+        poster_false_positive_rate: probability per frame that a visible poster is reported.
+        poster_as_sign_fraction: share of those reports labelled ``directions sign`` (rest ``room label``).
+        poster_confidence_factor: poster reports score this times a true object's score.
+        clutter_rate: mean number of spurious boxes per frame (Poisson).
+        clutter_confidence: (low, high) uniform score range of clutter.
+        clutter_size_px: (low, high) uniform side length range of clutter boxes, pixels.
+    """
+
+    peak_confidence: dict[str, float] = field(default_factory=_default_peaks)
+    min_pixels: int = 30
+    full_pixels: int = 300
+    near_range: float = 3.0
+    max_range: float = 9.0
+    oblique_floor: float = 0.5
+    min_view_cos: float = 0.1
+    border_factor: float = 0.7
+    confidence_noise: float = 0.1
+    drop_rate: float = 0.08
+    box_jitter_px: float = 2.0
+    poster_false_positive_rate: float = 0.3
+    poster_as_sign_fraction: float = 0.7
+    poster_confidence_factor: float = 0.8
+    clutter_rate: float = 0.3
+    clutter_confidence: tuple[float, float] = (0.005, 0.06)
+    clutter_size_px: tuple[int, int] = (12, 120)
+
+    @classmethod
+    def default(cls) -> SimDetectorConfig:
+        """The realistic preset: distance/angle falloff and every error source on."""
+        return cls()
+
+    @classmethod
+    def ideal(cls) -> SimDetectorConfig:
+        """No errors: every visible object within range is found with a high score."""
+        return cls(
+            peak_confidence={label: 0.9 for label in LABELS},
+            full_pixels=30,
+            near_range=8.0,
+            max_range=12.0,
+            oblique_floor=1.0,
+            min_view_cos=0.0,
+            border_factor=1.0,
+            confidence_noise=0.0,
+            drop_rate=0.0,
+            box_jitter_px=0.0,
+            poster_false_positive_rate=0.0,
+            clutter_rate=0.0,
+        )
+
+    def __post_init__(self) -> None:
+        for name in ("drop_rate", "poster_false_positive_rate", "poster_as_sign_fraction"):
+            v = getattr(self, name)
+            if not 0.0 <= v <= 1.0:
+                raise ValueError(f"SimDetectorConfig.{name} must be within [0, 1], got {v}")
+        if not 0.0 < self.near_range <= self.max_range:
+            raise ValueError(
+                f"SimDetectorConfig needs 0 < near_range <= max_range, got {self.near_range}, {self.max_range}"
+            )
+        unknown = set(self.peak_confidence) - set(LABELS)
+        if unknown:
+            raise ValueError(f"SimDetectorConfig.peak_confidence has unknown labels {sorted(unknown)}; use {LABELS}")
+
+
+def decode_segmentation(seg: np.ndarray) -> np.ndarray:
+    """Body ids from a pybullet segmentation image (link bits removed; -1 stays background)."""
+    s = seg.astype(np.int64)
+    return np.where(s >= 0, s & ((1 << 24) - 1), -1)
+
+
+def _area(b: tuple[float, float, float, float]) -> float:
+    return max(0.0, b[2] - b[0]) * max(0.0, b[3] - b[1])
+
+
+def merge_contained(dets: list[Detection], ratio: float = 0.8) -> list[Detection]:
+    """Merge same-label boxes mostly inside a bigger one (an object built of several bodies).
+
+    A detector sees an elevator's frame and its two door panels as one elevator; this is the
+    containment form of non-maximum suppression. People are never merged (one may stand in
+    front of another).
+
+    Args:
+        dets: detections of one frame.
+        ratio: share of the smaller box's area that must lie inside the bigger box.
+
+    Returns:
+        The detections with merged ones replaced by their union (mask and box), keeping the
+        bigger box's source id and the best confidence.
+    """
+    order = sorted(range(len(dets)), key=lambda i: -_area(dets[i].box))
+    kept: list[Detection] = []
+    for i in order:
+        d = dets[i]
+        host = None
+        if d.label != "person":
+            for k in kept:
+                if k.label != d.label:
+                    continue
+                ib = (max(k.box[0], d.box[0]), max(k.box[1], d.box[1]),
+                      min(k.box[2], d.box[2]), min(k.box[3], d.box[3]))
+                if _area(ib) >= ratio * _area(d.box):
+                    host = k
+                    break
+        if host is None:
+            kept.append(Detection(d.label, d.box, d.confidence, d.source_id,
+                                  None if d.mask is None else d.mask.copy()))
+            continue
+        host.box = (min(host.box[0], d.box[0]), min(host.box[1], d.box[1]), max(host.box[2], d.box[2]),
+                    max(host.box[3], d.box[3]))
+        host.confidence = max(host.confidence, d.confidence)
+        if host.mask is not None and d.mask is not None:
+            host.mask |= d.mask
+    return kept
+
+
+class SimDetector:
+    """Segmentation-based detector for the pybullet world.
+
+    Args:
+        labels: body id -> world label (``door``, ``room label``, ``directions sign``, ``person``,
+            ``elevator``, ``button panel`` or ``poster``); other bodies are never detected.
+        config: visibility and error model (:meth:`SimDetectorConfig.default` when omitted).
+        seed: seeds the error model.
+    """
+
+    def __init__(self, labels: dict[int, str], config: SimDetectorConfig | None = None, seed: int = 0) -> None:
+        bad = {k: v for k, v in labels.items() if v not in TRUE_LABELS and v != POSTER}
+        if bad:
+            raise ValueError(f"SimDetector: unknown world labels {bad}; expected one of {sorted(TRUE_LABELS)} or "
+                             f"{POSTER!r}")
+        self.world_labels = dict(labels)
+        self.config = config or SimDetectorConfig.default()
+        self.labels: tuple[str, ...] = LABELS
+        self.rng = np.random.default_rng(seed)
+
+    # -- visibility ---------------------------------------------------------------------------
+    def visibility(self, frame: CameraFrame, mask: np.ndarray, label: str) -> tuple[float, float, float, bool]:
+        """Score factors for one body's visible pixels.
+
+        Returns:
+            (distance factor, obliqueness factor, visibility factor, detectable). Detectable is
+            False when the body has no valid depth or is seen edge-on.
+        """
+        cfg = self.config
+        vs, us = np.nonzero(mask)
+        d = frame.depth[vs, us]
+        ok = np.isfinite(d) & (d > 0.05)
+        if ok.sum() < 3:
+            return 0.0, 0.0, 0.0, False
+        vs, us, d = vs[ok], us[ok], d[ok].astype(np.float64)
+        dist = float(np.median(d))
+        f_d = 1.0 if dist <= cfg.near_range else max(0.0, (cfg.max_range - dist) / (cfg.max_range - cfg.near_range))
+        f_o = 1.0
+        if label != "person":
+            idx = np.arange(len(d)) if len(d) <= 600 else np.linspace(0, len(d) - 1, 600).astype(int)
+            pts = unproject_pixels(frame, us[idx], vs[idx], d[idx])
+            n = plane_normal(pts)
+            if n is not None:
+                ray = pts.mean(axis=0) - frame.world_T_cam[:3, 3]
+                ray /= max(np.linalg.norm(ray), 1e-9)
+                c = abs(float(n @ ray))
+                if c < cfg.min_view_cos:
+                    return f_d, 0.0, 0.0, False
+                f_o = cfg.oblique_floor + (1.0 - cfg.oblique_floor) * c
+        h, w = mask.shape
+        touches = bool(mask[0].any() or mask[-1].any() or mask[:, 0].any() or mask[:, -1].any())
+        f_v = (cfg.border_factor if touches else 1.0) * min(1.0, math.sqrt(len(d) / max(cfg.full_pixels, 1)))
+        return f_d, f_o, f_v, True
+
+    def _box(self, mask: np.ndarray) -> tuple[float, float, float, float]:
+        rows = np.nonzero(mask.any(axis=1))[0]
+        cols = np.nonzero(mask.any(axis=0))[0]
+        box = np.array([cols[0], rows[0], cols[-1] + 1, rows[-1] + 1], dtype=float)
+        if self.config.box_jitter_px > 0:
+            box += self.rng.normal(0.0, self.config.box_jitter_px, 4)
+        h, w = mask.shape
+        box[[0, 2]] = np.clip(box[[0, 2]], 0, w)
+        box[[1, 3]] = np.clip(box[[1, 3]], 0, h)
+        box[2] = max(box[2], box[0] + 1.0)
+        box[3] = max(box[3], box[1] + 1.0)
+        return (float(box[0]), float(box[1]), float(box[2]), float(box[3]))
+
+    # -- detection ----------------------------------------------------------------------------
+    def detect(self, frame: CameraFrame) -> list[Detection]:
+        """Detections of every labelled body visible in the frame, with the error model applied."""
+        check_frame(frame, need_segmentation=True)
+        cfg = self.config
+        ids = decode_segmentation(frame.segmentation)
+        out: list[Detection] = []
+        present = [int(b) for b in np.unique(ids) if int(b) in self.world_labels]
+        for body in present:
+            world_label = self.world_labels[body]
+            mask = ids == body
+            count = int(mask.sum())
+            if count < cfg.min_pixels:
+                continue
+            if world_label == POSTER:
+                if self.rng.random() >= cfg.poster_false_positive_rate:
+                    continue
+                label = "directions sign" if self.rng.random() < cfg.poster_as_sign_fraction else "room label"
+                factor = cfg.poster_confidence_factor
+            else:
+                if cfg.drop_rate > 0 and self.rng.random() < cfg.drop_rate:
+                    continue
+                label, factor = world_label, 1.0
+            f_d, f_o, f_v, ok = self.visibility(frame, mask, label)
+            if not ok:
+                continue
+            conf = cfg.peak_confidence.get(label, 0.5) * factor * f_d * f_o * f_v
+            if cfg.confidence_noise > 0:
+                conf *= max(0.0, 1.0 + self.rng.normal(0.0, cfg.confidence_noise))
+            conf = float(np.clip(conf, 0.0, 1.0))
+            if conf <= 0.0:
+                continue
+            out.append(Detection(label=label, box=self._box(mask), confidence=conf, source_id=body, mask=mask))
+        out = merge_contained(out)
+        out.extend(self._clutter(frame))
+        return out
+
+    def _clutter(self, frame: CameraFrame) -> list[Detection]:
+        cfg = self.config
+        if cfg.clutter_rate <= 0:
+            return []
+        out = []
+        for _ in range(int(self.rng.poisson(cfg.clutter_rate))):
+            side_w = float(self.rng.uniform(*cfg.clutter_size_px))
+            side_h = float(self.rng.uniform(cfg.clutter_size_px[0], cfg.clutter_size_px[1]))
+            u0 = float(self.rng.uniform(0, max(frame.width - side_w, 1)))
+            v0 = float(self.rng.uniform(0, max(frame.height - side_h, 1)))
+            label = LABELS[int(self.rng.integers(len(LABELS)))]
+            conf = float(self.rng.uniform(*cfg.clutter_confidence))
+            out.append(Detection(label=label, box=(u0, v0, u0 + side_w, v0 + side_h), confidence=conf))
+        return out
