@@ -101,7 +101,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         progress=not args.quiet,
     )
     if args.start:
-        kwargs["start"] = _parse_start(args.start)
+        kwargs["start"] = _parse_start(args.start, args.world)
     cfg = EpisodeConfig(**kwargs)
     res = run_episode(cfg, on_progress=None if args.quiet else _progress)
     verdict = "SUCCESS" if res.success else f"FAILURE ({res.failure_reason})"
@@ -113,8 +113,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
     return 0 if res.success else 1
 
 
-def _parse_start(text: str) -> object:
-    from reasonnav.sim.floorplan import Start
+def _parse_start(text: str, world: str) -> object:
+    from reasonnav.sim.floorplan import Start, load_floorplan
 
     parts = [p for p in text.replace(",", " ").split() if p]
     try:
@@ -125,8 +125,8 @@ def _parse_start(text: str) -> object:
         raise CliError(f"--start must be 'x,y[,yaw_deg[,floor]]', got {text!r}")
     x, y = vals[0], vals[1]
     yaw = vals[2] if len(vals) > 2 else 0.0
-    floor = int(vals[3]) if len(vals) > 3 else None
-    return {"x": x, "y": y, "yaw": yaw, "floor": floor} if floor is None else Start(floor=floor, x=x, y=y, yaw=yaw)
+    floor = int(vals[3]) if len(vals) > 3 else load_floorplan(world).start.floor
+    return Start(floor=floor, x=x, y=y, yaw=yaw)
 
 
 # -- tree ------------------------------------------------------------------------------------

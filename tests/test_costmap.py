@@ -6,8 +6,8 @@ import math
 
 import numpy as np
 import pytest
-from reasonnav.navigation.costmap import INSCRIBED, LETHAL, UNKNOWN, CostmapError, inflate
 
+from reasonnav.navigation.costmap import INSCRIBED, LETHAL, UNKNOWN, CostmapError, inflate
 from reasonnav.types import OccupancyGrid
 
 

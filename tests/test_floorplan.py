@@ -11,6 +11,8 @@ from typing import Any
 import numpy as np
 import pytest
 import yaml
+from scipy import ndimage
+
 from reasonnav.sim import layout
 from reasonnav.sim.floorplan import (
     FloorPlan,
@@ -24,7 +26,6 @@ from reasonnav.sim.floorplan import (
     validate_plan,
 )
 from reasonnav.sim.generator import sign_direction_problems
-from scipy import ndimage
 
 WORLDS = Path(__file__).resolve().parents[1] / "sim" / "worlds"
 

@@ -6,8 +6,8 @@ import math
 
 import numpy as np
 import pytest
-from reasonnav.navigation.follower import FollowerConfig, FollowerError, PathFollower
 
+from reasonnav.navigation.follower import FollowerConfig, FollowerError, PathFollower
 from reasonnav.types import Pose2D, wrap_angle
 
 

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from reasonnav.perception.frontiers import FrontierError, extract_frontiers
 
+from reasonnav.perception.frontiers import FrontierError, extract_frontiers
 from reasonnav.types import OccupancyGrid
 
 RES = 0.05

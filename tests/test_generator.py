@@ -6,10 +6,11 @@ import re
 from pathlib import Path
 
 import pytest
+from scipy import ndimage
+
 from reasonnav.sim import layout
 from reasonnav.sim.floorplan import load_floorplan, rooms_in_text, validate_plan
 from reasonnav.sim.generator import generate, main, sign_direction_problems
-from scipy import ndimage
 
 CASES = [
     (seed, rooms, floors, wings)

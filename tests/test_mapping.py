@@ -6,8 +6,8 @@ import math
 
 import numpy as np
 import pytest
-from reasonnav.navigation.mapping import MappingConfig, MappingError, OccupancyMapper
 
+from reasonnav.navigation.mapping import MappingConfig, MappingError, OccupancyMapper
 from reasonnav.types import LaserScan, Pose2D
 
 RES = 0.05

@@ -6,8 +6,8 @@ import math
 
 import numpy as np
 import pytest
-from reasonnav.navigation.navigator import NavConfig, Navigator, NavigatorError
 
+from reasonnav.navigation.navigator import NavConfig, Navigator, NavigatorError
 from reasonnav.types import NavState, OccupancyGrid, Pose2D, wrap_angle
 
 RES = 0.05

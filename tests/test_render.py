@@ -6,9 +6,9 @@ from pathlib import Path
 
 import numpy as np
 from PIL import Image
+
 from reasonnav.navigation.render import MARGIN, OCCUPIED_RGB, TITLE_BAND, render_map, save_png, world_to_pixel
 from reasonnav.perception.frontiers import Frontier
-
 from reasonnav.types import OccupancyGrid, Pose2D
 
 
