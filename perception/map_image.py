@@ -49,6 +49,16 @@ SYMBOLS: dict[str, tuple[str, tuple[int, int, int]]] = {
 }
 DEFAULT_SYMBOL = ("cross", (200, 0, 120))
 
+#: How the prompts describe each symbol (the paper inlines icon images; we describe what is drawn).
+SYMBOL_DESCRIPTIONS: dict[str, str] = {
+    "robot": "red arrow",
+    "door": "brown square",
+    "sign": "blue diamond",
+    "person": "green circle",
+    "frontier": "orange star",
+    "elevator": "purple triangle",
+}
+
 
 class MapImageError(ValueError):
     """A map that cannot be drawn (empty grid, bad size)."""

@@ -1,0 +1,163 @@
+import math
+import random
+
+import numpy as np
+import pytest
+
+from reasonnav.perception.landmarks import (
+    CARDINALS,
+    DOOR,
+    ELEVATOR,
+    FRONTIER,
+    PERSON,
+    SIGN,
+    Landmark,
+    Snapshot,
+    empty_directions,
+)
+from reasonnav.types import OccupancyGrid, Pose2D
+from reasonnav.vlm.bench import random_bank
+from reasonnav.vlm.reasoner import (
+    ReasonerError,
+    SymbolicReasoner,
+    parse_note_legs,
+    parse_room_number,
+    text_mentions,
+)
+
+
+def lm(i, cat, x, y, visited=False, **info):
+    return Landmark(f"{cat}_{i}", cat, (x, y, 0.0), visited=visited, info=info)
+
+
+def test_parse_target_and_ranges():
+    t = parse_room_number("Room 3027")
+    assert (t.prefix, t.number, t.floor) == ("", 3027, 3)
+    b = parse_room_number("B214")
+    assert (b.prefix, b.number, b.floor) == ("B", 214, 2)
+    assert text_mentions("Room 3026-3040", t)
+    assert text_mentions("3001, 3027 Exam", t)
+    assert not text_mentions("3001-3012", t)
+    assert not text_mentions("B3001-B3040", t)
+    assert text_mentions("B201-B220", b)
+
+
+def test_sign_north_picks_northern_landmark():
+    sign = lm(
+        0,
+        SIGN,
+        0.0,
+        0.0,
+        visited=True,
+        directions={**empty_directions(), "North": ["3026-3040"], "South": ["3001-3025"]},
+    )
+    lms = [sign, lm(1, DOOR, 0.5, -3.0), lm(2, FRONTIER, 0.0, 12.0), lm(3, DOOR, 6.0, 0.5)]
+    snap = Snapshot(lms, robot=Pose2D(0.0, -1.0), floor=3)
+    d = SymbolicReasoner().choose("Room 3027", snap)
+    assert d.index == 2 and d.rule == "sign"
+    assert "Sign 0 lists 3026-3040 to the North" in d.reasoning and d.reasoning.endswith("[2]")
+
+
+def test_ascending_doors_east_skip_to_farthest():
+    # Doors 3010, 3012 seen going East (2 m apart): 3030 lies ~20 m further East.
+    lms = [
+        lm(0, DOOR, 0.0, 0.0, visited=True, label="3010"),
+        lm(1, DOOR, 2.0, 0.0, visited=True, label="3012"),
+        lm(2, DOOR, 4.0, 0.0),
+        lm(3, DOOR, 6.0, 0.0),
+        lm(4, FRONTIER, 15.0, 0.0),
+        lm(5, FRONTIER, -8.0, 0.0),
+    ]
+    d = SymbolicReasoner().choose("Room 3030", Snapshot(lms, robot=Pose2D(2.0, 0.5)))
+    assert d.index == 4 and d.rule == "gradient"
+    assert "3010" in d.reasoning and "3012" in d.reasoning
+
+
+def test_descending_pattern_goes_back():
+    lms = [
+        lm(0, DOOR, 10.0, 0.0, visited=True, label="3020"),
+        lm(1, DOOR, 12.0, 0.0, visited=True, label="3022"),
+        lm(2, DOOR, 14.0, 0.0),
+        lm(3, DOOR, 4.0, 0.0),
+    ]
+    d = SymbolicReasoner().choose("Room 3014", Snapshot(lms, robot=Pose2D(12.0, 0.5)))
+    assert d.index == 3
+
+
+def test_note_go_south_picks_southern_landmark():
+    person = lm(0, PERSON, 0.0, 0.0, visited=True, note="Note: Go South, the room is on the East side.")
+    lms = [person, lm(1, DOOR, 0.0, 4.0), lm(2, FRONTIER, 1.0, -9.0), lm(3, DOOR, 5.0, 0.0)]
+    d = SymbolicReasoner().choose("Room 3027", Snapshot(lms, robot=Pose2D(0.0, 1.0)))
+    assert d.index == 2 and d.rule == "note"
+
+
+def test_note_with_distances_predicts_spot():
+    person = lm(0, PERSON, 0.0, 0.0, visited=True, note="Note: Go West about 20 m, then North about 5 m.")
+    lms = [person, lm(1, DOOR, -5.0, 0.0), lm(2, DOOR, -20.0, 5.0), lm(3, FRONTIER, -30.0, 0.0)]
+    assert parse_note_legs(person.info["note"])[0].distance == 20.0
+    d = SymbolicReasoner().choose("Room 3027", Snapshot(lms, robot=Pose2D(0.0, 0.0)))
+    assert d.index == 2
+
+
+def test_no_information_note_is_ignored_and_person_asked():
+    lms = [
+        lm(0, PERSON, 0.0, 0.0, visited=True, note="Note: no information gained."),
+        lm(1, PERSON, 3.0, 0.0),
+        lm(2, DOOR, 1.0, 1.0),
+    ]
+    d = SymbolicReasoner().choose("Room 3027", Snapshot(lms, robot=Pose2D(0.0, 0.0)))
+    assert d.index == 1 and d.rule == "ask"
+
+
+def test_far_person_not_asked_nearest_door_instead():
+    lms = [lm(0, PERSON, 30.0, 0.0), lm(1, DOOR, 4.0, 0.0), lm(2, FRONTIER, 2.0, 2.0)]
+    d = SymbolicReasoner().choose("Room 3027", Snapshot(lms, robot=Pose2D(0.0, 0.0)))
+    assert d.index == 2 and d.rule == "nearest"
+
+
+def test_elevator_when_target_on_other_floor():
+    lms = [lm(0, DOOR, 1.0, 0.0), lm(1, ELEVATOR, 10.0, 0.0)]
+    d = SymbolicReasoner().choose("Room 4012", Snapshot(lms, robot=Pose2D(0.0, 0.0), floor=3))
+    assert d.index == 1 and d.rule == "elevator"
+    r = SymbolicReasoner()
+    r.set_context(target_floor=3)
+    assert r.choose("Room 4012", Snapshot(lms, robot=Pose2D(0.0, 0.0), floor=3)).index == 0
+
+
+def test_path_distance_prefers_reachable_side():
+    # A wall between the robot and a door 2 m away (around: 20 m); a frontier 5 m away in the open.
+    data = np.zeros((100, 100), np.int8)
+    data[50, 0:90] = 100  # wall along y = 5 m, gap at the east end
+    grid = OccupancyGrid(data=data, resolution=0.1, origin=(0.0, 0.0))
+    lms = [lm(0, DOOR, 1.0, 6.0), lm(1, FRONTIER, 1.0, 0.0)]
+    snap = Snapshot(lms, robot=Pose2D(1.0, 4.0))
+    assert SymbolicReasoner().choose("Room 3027", snap).index == 0  # Euclidean: the door (2 m)
+    r = SymbolicReasoner()
+    r.set_context(grid=grid)
+    assert r.choose("Room 3027", snap).index == 1  # path: the door is ~17 m around the wall
+
+
+def test_all_visited_raises():
+    with pytest.raises(ReasonerError, match="no unvisited"):
+        SymbolicReasoner().choose("Room 1", Snapshot([lm(0, DOOR, 0, 0, visited=True)], robot=Pose2D(0, 0)))
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_never_chooses_visited_property(seed):
+    rng = random.Random(seed)
+    snap, grid = random_bank(rng.randint(1, 40), seed=seed)
+    if rng.random() < 0.3:
+        snap.landmarks.append(lm(99, ELEVATOR, 5.0, 5.0, visited=rng.random() < 0.5))
+    target = rng.choice(["Room 3027", "3005", "B214", "Dr. Lee", "Room 4001"])
+    r = SymbolicReasoner()
+    r.set_context(grid=grid if rng.random() < 0.5 else None)
+    d = r.choose(target, snap)
+    assert not snap.landmarks[d.index].visited
+    assert d.reasoning.endswith(f"[{d.index}]")
+
+
+def test_cardinal_parsing():
+    legs = parse_note_legs("Note: Go North-East about 12 m, then West; the room is the second door on the South side.")
+    assert [(x.cardinal, x.distance) for x in legs] == [("North-East", 12.0), ("West", None)]
+    assert all(c in CARDINALS for c in [x.cardinal for x in legs])
+    assert math.isclose(12.0, legs[0].distance)

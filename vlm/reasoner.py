@@ -1,0 +1,565 @@
+"""Symbolic landmark chooser for the offline backend (the job of prompt 1 without a VLM).
+
+It reasons over the same structured snapshot the VLM sees as JSON, plus landmark positions, in
+the order the paper's prompt asks for:
+
+1. **Elevator** when the target's floor differs from the current floor.
+2. **Signs** ("If directions are available in the json, follow those directions. This will take
+   precedence"): for the visited sign nearest the robot whose rows list the target (a range like
+   ``3026-3040`` or the number itself), keep only landmarks within a cone around that row's
+   direction, seen from the sign.
+3. **Door-number patterns** ("following ascending/descending door number patterns ... skip doors"):
+   two visited doors with numbers give a gradient per metre along their line; the spot where the
+   target should be is extrapolated and the unvisited door or frontier nearest that spot is chosen.
+4. **People's notes** ("go North ...", "about 20 m"): keep landmarks in the note's direction from the
+   person, nearest the spot the note describes.
+5. **Ask** an unvisited person nearby (or read an unvisited sign nearby) when nothing is known.
+6. Otherwise the **nearest** unvisited door or frontier by path distance on the occupancy grid when
+   one is given (Euclidean otherwise).
+
+It never chooses a visited landmark.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+
+import numpy as np
+
+from reasonnav.perception.landmarks import (
+    CARDINALS,
+    DOOR,
+    ELEVATOR,
+    FRONTIER,
+    PERSON,
+    SIGN,
+    Landmark,
+    Snapshot,
+    cardinal_to_yaw,
+)
+from reasonnav.types import OccupancyGrid, Pose2D, wrap_angle
+
+
+class ReasonerError(ValueError):
+    """The reasoner cannot choose (no unvisited landmark, or a bad target)."""
+
+
+# ----------------------------------------------------------------------------------------------
+# Target numbers and sign ranges
+# ----------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class RoomNumber:
+    """A room number split into letter prefix and integer, e.g. ``B214`` -> ("B", 214)."""
+
+    prefix: str
+    number: int
+    digits: int
+
+    @property
+    def floor(self) -> int:
+        """Floor implied by the number.
+
+        Three- and four-digit numbers carry the floor in their first digit (214 -> 2, 3027 -> 3),
+        five-digit numbers in their first two (12034 -> 12); two-digit numbers give 0.
+        """
+        s = str(self.number).zfill(self.digits)
+        if self.digits >= 5:
+            return int(s[:2])
+        if self.digits >= 3:
+            return int(s[0])
+        return 0
+
+    def __str__(self) -> str:
+        return f"{self.prefix}{self.number:0{self.digits}d}"
+
+
+_NUM = r"(?<![A-Za-z0-9])([A-Za-z]?)(\d{2,5})"
+_RANGE_RE = re.compile(_NUM + r"\s*(?:-|–|—|~|to|through|thru)\s*" + _NUM)
+_SINGLE_RE = re.compile(_NUM + r"(?![0-9])")
+
+
+def parse_room_number(text: str) -> RoomNumber | None:
+    """The room number in a target or label text (``"Room 3027"``, ``"B214"``, ``"room #101"``).
+
+    Returns:
+        The last number token of 2-5 digits with its optional one-letter prefix, or None.
+    """
+    if text is None:
+        return None
+    best = None
+    for m in _SINGLE_RE.finditer(str(text)):
+        prefix = m.group(1).upper()
+        best = RoomNumber(prefix, int(m.group(2)), len(m.group(2)))
+    return best
+
+
+def text_mentions(text: str, target: RoomNumber) -> bool:
+    """Whether a sign row's text covers the target: a range ``3026-3040`` holding it, or the number."""
+    s = str(text)
+    spans: list[tuple[int, int]] = []
+    for m in _RANGE_RE.finditer(s):
+        spans.append(m.span())
+        p1, n1, p2, n2 = m.group(1).upper(), int(m.group(2)), m.group(3).upper(), int(m.group(4))
+        prefix = p1 or p2
+        if (p1 and p2 and p1 != p2) or prefix != target.prefix:
+            continue
+        lo, hi = min(n1, n2), max(n1, n2)
+        if lo <= target.number <= hi:
+            return True
+    for m in _SINGLE_RE.finditer(s):
+        if any(a <= m.start() < b for a, b in spans):
+            continue
+        if m.group(1).upper() == target.prefix and int(m.group(2)) == target.number:
+            return True
+    return False
+
+
+# ----------------------------------------------------------------------------------------------
+# Notes in cardinal directions
+# ----------------------------------------------------------------------------------------------
+
+_CARDINAL_WORDS: dict[str, str] = {
+    "north-east": "North-East",
+    "northeast": "North-East",
+    "north east": "North-East",
+    "north-west": "North-West",
+    "northwest": "North-West",
+    "north west": "North-West",
+    "south-east": "South-East",
+    "southeast": "South-East",
+    "south east": "South-East",
+    "south-west": "South-West",
+    "southwest": "South-West",
+    "south west": "South-West",
+    "north": "North",
+    "south": "South",
+    "east": "East",
+    "west": "West",
+}
+_CARD_RE = re.compile(
+    r"\b(" + "|".join(sorted((re.escape(k) for k in _CARDINAL_WORDS), key=len, reverse=True)) + r")(?:ward|wards)?\b",
+    re.IGNORECASE,
+)
+_DIST_RE = re.compile(r"(\d+(?:\.\d+)?)\s*(?:m\b|meters?\b|metres?\b)", re.IGNORECASE)
+_SIDE_RE = re.compile(r"\bon the (north|south|east|west)(?:ern)? side\b", re.IGNORECASE)
+
+
+@dataclass
+class NoteLeg:
+    """One leg of a route in a note: a cardinal direction and, when said, a distance (metres)."""
+
+    cardinal: str
+    distance: float | None
+
+
+def parse_note_legs(note: str) -> list[NoteLeg]:
+    """Route legs in a note, e.g. "Go West about 20 m, then North" -> [West 20, North ?].
+
+    Cardinals that only name a side ("the second door on the East side") are not legs.
+    """
+    if not note:
+        return []
+    text = _SIDE_RE.sub(" ", str(note))
+    legs: list[NoteLeg] = []
+    matches = list(_CARD_RE.finditer(text))
+    for i, m in enumerate(matches):
+        cardinal = _CARDINAL_WORDS[m.group(1).lower().replace("  ", " ")]
+        end = matches[i + 1].start() if i + 1 < len(matches) else len(text)
+        # A distance belongs to the leg whose cardinal it follows, or precedes within the clause.
+        seg_after = text[m.end() : end]
+        start_before = matches[i - 1].end() if i > 0 else 0
+        seg_before = text[start_before : m.start()]
+        d = _DIST_RE.search(seg_after.split(",")[0].split(";")[0].split(" then ")[0])
+        if d is None:
+            tail = re.split(r"[,;.]|\bthen\b", seg_before)[-1]
+            d = _DIST_RE.search(tail)
+        legs.append(NoteLeg(cardinal, float(d.group(1)) if d else None))
+    return legs
+
+
+def note_is_informative(note: str) -> bool:
+    """False for empty notes and "no information gained" notes."""
+    if not note:
+        return False
+    low = str(note).lower()
+    return not ("no information" in low or "no info" in low or "don't know" in low or "do not know" in low)
+
+
+# ----------------------------------------------------------------------------------------------
+# Distances
+# ----------------------------------------------------------------------------------------------
+
+
+class PathDistances:
+    """Shortest-path distances (metres) from the robot over the occupancy grid.
+
+    Unknown cells are traversable (frontiers border them); occupied cells are not. The grid is
+    pooled to at most ``max_cells`` cells along its longer side for speed. Landmarks inside
+    obstacles (doors in a wall, people) are looked up at the nearest traversable cell.
+    """
+
+    def __init__(self, grid: OccupancyGrid, start: tuple[float, float], cell: float = 0.25, max_cells: int = 240):
+        from scipy import ndimage
+
+        res = grid.resolution
+        factor = max(1, int(round(cell / res)))
+        h, w = grid.shape
+        factor = max(factor, int(math.ceil(max(h, w) / max_cells)))
+        hh, ww = (h + factor - 1) // factor, (w + factor - 1) // factor
+        occ = np.zeros((hh * factor, ww * factor), dtype=bool)
+        occ[:h, :w] = grid.occupied_mask()
+        blocked = occ.reshape(hh, factor, ww, factor).any(axis=(1, 3))
+        self.res = res * factor
+        self.origin = grid.origin
+        self.shape = (hh, ww)
+        self._free = ~blocked
+        # Nearest traversable cell for every cell (for endpoints in walls).
+        _, (iy, ix) = ndimage.distance_transform_edt(blocked, return_indices=True)
+        self._near = (iy, ix)
+        self.dist = self._dijkstra(self._snap(start))
+
+    def _cell(self, xy: tuple[float, float]) -> tuple[int, int]:
+        r = int(math.floor((xy[1] - self.origin[1]) / self.res))
+        c = int(math.floor((xy[0] - self.origin[0]) / self.res))
+        return r, c
+
+    def _snap(self, xy: tuple[float, float]) -> tuple[int, int] | None:
+        r, c = self._cell(xy)
+        if not (0 <= r < self.shape[0] and 0 <= c < self.shape[1]):
+            return None
+        return int(self._near[0][r, c]), int(self._near[1][r, c])
+
+    def _dijkstra(self, start: tuple[int, int] | None) -> np.ndarray:
+        from scipy.sparse import csr_matrix
+        from scipy.sparse.csgraph import dijkstra
+
+        hh, ww = self.shape
+        dist = np.full(self.shape, np.inf)
+        if start is None:
+            return dist
+        free = self._free
+        idx = np.arange(hh * ww).reshape(hh, ww)
+        rows, cols, weights = [], [], []
+        for dr, dc in ((0, 1), (1, 0), (1, 1), (1, -1)):
+            # Pairs (cell, cell + (dr, dc)) with both cells free; edges are added both ways.
+            r0, r1 = 0, hh - dr
+            c0, c1 = max(0, -dc), ww - max(0, dc)
+            a = idx[r0:r1, c0:c1]
+            b = idx[r0 + dr : r1 + dr, c0 + dc : c1 + dc]
+            ok = free[r0:r1, c0:c1] & free[r0 + dr : r1 + dr, c0 + dc : c1 + dc]
+            a, b = a[ok], b[ok]
+            w = math.hypot(dr, dc)
+            rows += [a, b]
+            cols += [b, a]
+            weights += [np.full(a.size, w), np.full(a.size, w)]
+        graph = csr_matrix(
+            (np.concatenate(weights), (np.concatenate(rows), np.concatenate(cols))), shape=(hh * ww, hh * ww)
+        )
+        d = dijkstra(graph, directed=True, indices=int(idx[start]))
+        return d.reshape(hh, ww) * self.res
+
+    def to(self, xy: tuple[float, float]) -> float:
+        """Path length in metres from the robot to ``xy`` (inf if unreachable or off the grid)."""
+        cell = self._snap(xy)
+        if cell is None:
+            return math.inf
+        return float(self.dist[cell])
+
+
+# ----------------------------------------------------------------------------------------------
+# The reasoner
+# ----------------------------------------------------------------------------------------------
+
+
+@dataclass
+class Decision:
+    """The reasoner's answer: the chosen snapshot index and the reasoning sentence."""
+
+    index: int
+    reasoning: str
+    rule: str
+
+
+def _bearing(a: tuple[float, float], b: tuple[float, float]) -> float:
+    return math.atan2(b[1] - a[1], b[0] - a[0])
+
+
+def _in_cone(
+    origin: tuple[float, float], yaw: float, xy: tuple[float, float], half_angle: float, min_dist: float = 0.3
+) -> bool:
+    if math.hypot(xy[0] - origin[0], xy[1] - origin[1]) < min_dist:
+        return False
+    return abs(wrap_angle(_bearing(origin, xy) - yaw)) <= half_angle
+
+
+def _door_number(lm: Landmark) -> RoomNumber | None:
+    label = lm.info.get("label")
+    if label in (None, "", -1, -2, "-1", "-2"):
+        return None
+    return parse_room_number(str(label))
+
+
+class SymbolicReasoner:
+    """Chooses the next landmark from a snapshot (see the module docstring for the rules).
+
+    Args:
+        ask_radius: metres; an unvisited person this close is asked when nothing is known.
+        sign_radius: metres; an unvisited sign this close is read when nothing is known.
+        sign_cone: half-angle (radians) of the cone around a sign row's direction.
+        note_cone: half-angle (radians) of the cone around a note's first direction.
+        max_extrapolation: metres; cap on how far beyond the known doors the target is predicted.
+    """
+
+    def __init__(
+        self,
+        ask_radius: float = 8.0,
+        sign_radius: float = 10.0,
+        sign_cone: float = math.radians(60.0),
+        note_cone: float = math.radians(60.0),
+        max_extrapolation: float = 60.0,
+    ) -> None:
+        self.ask_radius = ask_radius
+        self.sign_radius = sign_radius
+        self.sign_cone = sign_cone
+        self.note_cone = note_cone
+        self.max_extrapolation = max_extrapolation
+        self._grid: OccupancyGrid | None = None
+        self._robot: Pose2D | None = None
+        self._target_floor: int | None = None
+
+    def set_context(
+        self, grid: OccupancyGrid | None = None, robot: Pose2D | None = None, target_floor: int | None = None
+    ) -> None:
+        """Give the map (for path distances), the robot pose and/or the known target floor.
+
+        Args:
+            grid: the robot's occupancy grid; None to use Euclidean distances.
+            robot: robot pose; defaults to ``snapshot.robot``.
+            target_floor: the goal's floor when known otherwise (e.g. from a person).
+        """
+        self._grid = grid
+        self._robot = robot
+        self._target_floor = target_floor
+
+    # -- helpers -----------------------------------------------------------------------------
+    def _distance_fn(self, robot: Pose2D):
+        if self._grid is None:
+            return lambda xy: math.hypot(xy[0] - robot.x, xy[1] - robot.y)
+        paths = PathDistances(self._grid, (robot.x, robot.y))
+
+        def dist(xy: tuple[float, float]) -> float:
+            d = paths.to(xy)
+            # Unreachable on the current map: rank behind every reachable one, by straight line.
+            return d if math.isfinite(d) else 1e6 + math.hypot(xy[0] - robot.x, xy[1] - robot.y)
+
+        return dist
+
+    # -- main --------------------------------------------------------------------------------
+    def choose(self, target: str, snapshot: Snapshot) -> Decision:
+        """Pick an unvisited landmark index of ``snapshot`` for ``target``.
+
+        Raises:
+            ReasonerError: the snapshot has no unvisited landmark.
+        """
+        lms = snapshot.landmarks
+        unvisited = [i for i, lm in enumerate(lms) if not lm.visited]
+        if not unvisited:
+            raise ReasonerError("no unvisited landmark to choose: every landmark in the snapshot is visited")
+        robot = self._robot or snapshot.robot
+        dist = self._distance_fn(robot)
+        goal = parse_room_number(target)
+        name = str(target).strip()
+
+        def nearest(idx: list[int]) -> int:
+            return min(idx, key=lambda i: (dist(lms[i].xy), i))
+
+        # Candidates for directed search: doors, frontiers and signs (persons are asked by rule 5).
+        movable = [i for i in unvisited if lms[i].category in (DOOR, FRONTIER, SIGN)]
+        others = [i for i in unvisited if lms[i].category not in (PERSON, ELEVATOR)]
+        base = movable or others or unvisited
+
+        # 1. Elevator to another floor.
+        target_floor = self._target_floor if self._target_floor is not None else (goal.floor if goal else None)
+        if target_floor is not None and goal is not None and target_floor != snapshot.floor:
+            elevators = [i for i in unvisited if lms[i].category == ELEVATOR]
+            if elevators:
+                i = nearest(elevators)
+                return Decision(
+                    i,
+                    f"I am looking for {name} on floor {target_floor} but I am on floor {snapshot.floor}; "
+                    f"landmark {i} is the nearest unvisited elevator. Chosen landmark: [{i}]",
+                    "elevator",
+                )
+
+        reasons: list[str] = []
+        pool = base
+        rule = "nearest"
+
+        # 2. Signs listing the target.
+        if goal is not None:
+            sign_hit = self._sign_direction(goal, lms, robot)
+            if sign_hit is not None:
+                sign_i, cardinal, text = sign_hit
+                origin = lms[sign_i].xy
+                yaw = cardinal_to_yaw(cardinal)
+                cone = [i for i in base if _in_cone(origin, yaw, lms[i].xy, self.sign_cone)]
+                if not cone:
+                    cone = [i for i in base if _in_cone(origin, yaw, lms[i].xy, math.pi / 2 - 1e-6)]
+                if cone:
+                    pool = cone
+                    rule = "sign"
+                    reasons.append(f"Sign {sign_i} lists {text} to the {cardinal}")
+                else:
+                    reasons.append(f"Sign {sign_i} lists {text} to the {cardinal} but nothing unvisited lies that way")
+
+        # 3. Door-number gradient.
+        if goal is not None:
+            spot = self._gradient_spot(goal, lms, robot)
+            if spot is not None:
+                (px, py), (a, b), grad = spot
+                ranked = sorted(pool, key=lambda i: (math.hypot(lms[i].xy[0] - px, lms[i].xy[1] - py), i))
+                door_or_frontier = [i for i in ranked if lms[i].category in (DOOR, FRONTIER)] or ranked
+                i = door_or_frontier[0]
+                reasons.append(
+                    f"doors {a} and {b} change by {abs(grad):.1f} per metre, so {name} should be near "
+                    f"({px:.1f}, {py:.1f}); landmark {i} is the unvisited {lms[i].category} closest to that spot"
+                )
+                return Decision(
+                    i, f"I am looking for {name}. " + "; ".join(reasons) + f". Chosen landmark: [{i}]", "gradient"
+                )
+
+        # 4. People's notes.
+        if rule == "nearest":
+            note_hit = self._note_direction(lms)
+            if note_hit is not None:
+                person_i, legs, note = note_hit
+                origin = lms[person_i].xy
+                yaw = cardinal_to_yaw(legs[0].cardinal)
+                cone = [i for i in base if _in_cone(origin, yaw, lms[i].xy, self.note_cone)]
+                if cone:
+                    pool = cone
+                    rule = "note"
+                    if all(leg.distance is not None for leg in legs[:1]):
+                        px, py = origin
+                        for leg in legs:
+                            d = leg.distance if leg.distance is not None else 5.0
+                            ly = cardinal_to_yaw(leg.cardinal)
+                            px, py = px + d * math.cos(ly), py + d * math.sin(ly)
+                        i = min(pool, key=lambda j: (math.hypot(lms[j].xy[0] - px, lms[j].xy[1] - py), j))
+                        reasons.append(
+                            f"person {person_i} said: {note!r}, which puts the target near ({px:.1f}, {py:.1f}); "
+                            f"landmark {i} is the unvisited {lms[i].category} closest to that spot"
+                        )
+                        return Decision(
+                            i, f"I am looking for {name}. " + "; ".join(reasons) + f". Chosen landmark: [{i}]", "note"
+                        )
+                    reasons.append(f"person {person_i} said: {note!r}, so I go {legs[0].cardinal} from them")
+
+        # 5. Nothing known: ask a person nearby, or read a sign nearby.
+        if rule == "nearest":
+            people = [
+                i for i in unvisited if lms[i].category == PERSON and robot.distance_to(lms[i].xy) <= self.ask_radius
+            ]
+            if people:
+                i = nearest(people)
+                return Decision(
+                    i,
+                    f"I am looking for {name} and know nothing about where it is; landmark {i} is an unvisited "
+                    f"person nearby, so I ask for directions. Chosen landmark: [{i}]",
+                    "ask",
+                )
+            signs = [
+                i for i in unvisited if lms[i].category == SIGN and robot.distance_to(lms[i].xy) <= self.sign_radius
+            ]
+            if signs:
+                i = nearest(signs)
+                return Decision(
+                    i,
+                    f"I am looking for {name} and know nothing about where it is; landmark {i} is an unvisited "
+                    f"directions sign nearby, so I read it. Chosen landmark: [{i}]",
+                    "read_sign",
+                )
+
+        # 6. Nearest in the pool (doors / frontiers first).
+        preferred = [i for i in pool if lms[i].category in (DOOR, FRONTIER)] or pool
+        i = nearest(preferred)
+        what = "nearest unvisited " + lms[i].category
+        if rule == "sign":
+            tail = f"landmark {i} is the {what} in that direction from the sign"
+        elif rule == "note":
+            tail = f"landmark {i} is the {what} in that direction from the person"
+        else:
+            tail = f"nothing points elsewhere, so landmark {i}, the {what}, is next"
+        reasons.append(tail)
+        return Decision(i, f"I am looking for {name}. " + "; ".join(reasons) + f". Chosen landmark: [{i}]", rule)
+
+    # -- rules -------------------------------------------------------------------------------
+    def _sign_direction(self, goal: RoomNumber, lms: list[Landmark], robot: Pose2D) -> tuple[int, str, str] | None:
+        """(sign index, cardinal, row text) for the visited sign nearest the robot that lists the goal."""
+        best: tuple[float, int, str, str] | None = None
+        for i, lm in enumerate(lms):
+            if lm.category != SIGN or not lm.visited:
+                continue
+            directions = lm.info.get("directions") or {}
+            for cardinal in CARDINALS:
+                for text in directions.get(cardinal, []) or []:
+                    if text_mentions(text, goal):
+                        d = robot.distance_to(lm.xy)
+                        if best is None or d < best[0]:
+                            best = (d, i, cardinal, str(text))
+        return None if best is None else best[1:]
+
+    def _gradient_spot(
+        self, goal: RoomNumber, lms: list[Landmark], robot: Pose2D
+    ) -> tuple[tuple[float, float], tuple[str, str], float] | None:
+        """Predicted target spot from two visited, numbered doors near the robot.
+
+        The anchor is the numbered door nearest the robot; its partner is the nearest other numbered
+        door (same prefix, different number, 1-25 m away), preferring doors with the target's parity
+        (odd and even numbers are often on opposite sides of a corridor).
+        """
+        doors = []
+        for lm in lms:
+            if lm.category != DOOR or not lm.visited:
+                continue
+            n = _door_number(lm)
+            if n is not None and n.prefix == goal.prefix:
+                doors.append((lm, n))
+        if len(doors) < 2:
+            return None
+        same_parity = [d for d in doors if d[1].number % 2 == goal.number % 2]
+        for group in (same_parity, doors):
+            if len(group) < 2:
+                continue
+            anchor, an = min(group, key=lambda d: robot.distance_to(d[0].xy))
+            partners = [d for d in group if d[1].number != an.number and 1.0 <= math.dist(d[0].xy, anchor.xy) <= 25.0]
+            if not partners:
+                continue
+            partner, pn = min(partners, key=lambda d: math.dist(d[0].xy, anchor.xy))
+            sep = math.dist(partner.xy, anchor.xy)
+            grad = (pn.number - an.number) / sep  # numbers per metre from anchor to partner
+            ux, uy = (partner.xy[0] - anchor.xy[0]) / sep, (partner.xy[1] - anchor.xy[1]) / sep
+            along = (goal.number - an.number) / grad
+            along = float(np.clip(along, -self.max_extrapolation, self.max_extrapolation))
+            spot = (anchor.xy[0] + ux * along, anchor.xy[1] + uy * along)
+            return spot, (str(an), str(pn)), grad
+        return None
+
+    def _note_direction(self, lms: list[Landmark]) -> tuple[int, list[NoteLeg], str] | None:
+        """(person index, route legs, note) for the most recent informative note with a direction."""
+        found = None
+        for i, lm in enumerate(lms):
+            if lm.category != PERSON or not lm.visited:
+                continue
+            note = lm.info.get("note", "")
+            if not note_is_informative(note):
+                continue
+            legs = parse_note_legs(note)
+            if legs:
+                if found is None or lm.last_seen >= lms[found[0]].last_seen:
+                    found = (i, legs, str(note))
+        return found
