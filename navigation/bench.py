@@ -17,11 +17,11 @@ from typing import Any, TextIO
 
 import cv2
 import numpy as np
+
 from reasonnav.navigation.costmap import inflate
 from reasonnav.navigation.mapping import MappingConfig, OccupancyMapper
-from reasonnav.navigation.planner import path_cost, path_length, plan, weights_from_costs
+from reasonnav.navigation.planner import path_cost, path_length, plan, warmup, weights_from_costs
 from reasonnav.perception.frontiers import extract_frontiers
-
 from reasonnav.types import LaserScan, OccupancyGrid, Pose2D
 
 
@@ -56,6 +56,8 @@ def bench_planner(n_grids: int = 3, pairs: int = 3, size: int = 1000, seed: int 
     """Our planner vs pyastar2d on identical weights (8-connected); returns aggregate ratios."""
     import pyastar2d
 
+    # Load (or compile, the first time ever) the planner's numba kernels outside the timed queries.
+    warm_s = warmup()
     rng = np.random.default_rng(seed)
     ours_t, astar_t, cost_ratio, len_ratio = [], [], [], []
     for _ in range(n_grids):
@@ -88,6 +90,7 @@ def bench_planner(n_grids: int = 3, pairs: int = 3, size: int = 1000, seed: int 
         "planner_cost_ratio_max": float(np.max(cost_ratio)),
         "planner_length_ratio_mean": float(np.mean(len_ratio)),
         "planner_queries": float(len(ours_t)),
+        "planner_warmup_s": warm_s,
     }
 
 
@@ -152,7 +155,8 @@ def run_nav_bench(
         f"ours {results['planner_ms_mean']:.1f} ms, pyastar2d {results['pyastar2d_ms_mean']:.1f} ms, "
         f"time ratio {results['planner_time_ratio']:.2f}x (target <= 1.5x); "
         f"path cost ratio mean {results['planner_cost_ratio_mean']:.3f} / max {results['planner_cost_ratio_max']:.3f}"
-        f" (<= 1 is no worse), length ratio {results['planner_length_ratio_mean']:.3f}",
+        f" (<= 1 is no worse), length ratio {results['planner_length_ratio_mean']:.3f}; "
+        f"JIT warm-up (not timed above) {results['planner_warmup_s']:.2f} s",
         file=out,
     )
     results.update(bench_frontiers())

@@ -1,4 +1,4 @@
-"""NavFn-style global planner: a Dijkstra wavefront over an inflated costmap, seeded at the goal.
+"""NavFn-style global planner: a goal-seeded wavefront over an inflated costmap.
 
 Nav2's NavFn propagates a potential from the goal over the costmap (cell cost = neutral cost +
 factor * costmap value, lethal and inscribed cells impassable, unknown cells optionally passable at a
@@ -6,33 +6,29 @@ high cost) until the wavefront reaches the start, then descends the potential fr
 
 Here the wavefront is an exact Dijkstra on the 8-connected cell graph with Euclidean step lengths
 (orthogonal 1, diagonal sqrt(2), each step costing its length times the mean weight of the two
-cells), run by ``scipy.sparse.csgraph.dijkstra`` (compiled). Two exact speed-ups keep it near
-C++ A* speed:
+cells), compiled with numba: a binary-heap search seeded at the goal, ordered by potential plus an
+admissible, consistent octile-distance bound to the start (A*), stopped once the start is settled,
+as NavFn stops once it reaches the start. Edge costs are computed on the fly from the cell weights,
+so a query allocates only per-cell arrays. The result is the exact optimum over the whole grid.
 
-* the graph is reweighted by an admissible, consistent octile-distance potential towards the
-  start (Johnson / A* reweighting), so a distance ``limit`` stops the wavefront once every cell
-  that could lie on a cheaper path has been settled, as NavFn stops once it reaches the start;
-* the search runs on a crop of the grid: any path cheaper than a bound L stays inside the
-  ellipse ``octile(v, start) + octile(v, goal) <= L``, so the crop of that ellipse is enough. If
-  the crop's answer exceeds L, L grows and the search is repeated, so the result is always the
-  exact optimum over the whole grid.
-
-The path is the steepest descent over the potential from the start (the Dijkstra predecessor
-chain), in (row, col) cells; :func:`plan_path` wraps it in map-frame metres.
+The path is the steepest descent over the potential from the start (the predecessor chain), in
+(row, col) cells; :func:`plan_path` wraps it in map-frame metres. The first call in a process loads
+the compiled kernels from numba's on-disk cache (or compiles them, a few seconds, the first time
+ever); :func:`warmup` does that up front.
 """
 
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from reasonnav.navigation.costmap import INSCRIBED, UNKNOWN, inflate
+from numba import njit
 from scipy import ndimage
-from scipy.sparse import csr_matrix
-from scipy.sparse.csgraph import dijkstra
 
+from reasonnav.navigation.costmap import INSCRIBED, UNKNOWN, inflate
 from reasonnav.types import OccupancyGrid, Pose2D
 
 Cell = tuple[int, int]
@@ -44,8 +40,6 @@ COST_FACTOR = 0.8
 UNKNOWN_NAVFN_COST = 253.0
 
 _SQRT2 = math.sqrt(2.0)
-# (d_row, d_col) of the 8 neighbours, in CSR slot order.
-_OFFSETS: tuple[tuple[int, int], ...] = ((-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1))
 
 
 class PlannerError(ValueError):
@@ -91,11 +85,7 @@ def weights_from_costs(
         HxW float32 weights >= 1, ``inf`` where impassable.
     """
     costs = _check_costs(costs)
-    lut = (NEUTRAL_COST + COST_FACTOR * np.arange(256, dtype=np.float64)) / NEUTRAL_COST
-    lut[INSCRIBED:] = np.inf
-    if allow_unknown:
-        lut[UNKNOWN] = max(unknown_cost, NEUTRAL_COST) / NEUTRAL_COST
-    return lut.astype(np.float32)[costs]
+    return _weight_lut(allow_unknown, unknown_cost)[costs]
 
 
 def plan(
@@ -128,29 +118,48 @@ def plan(
     Raises:
         PlannerError: on a malformed costmap or a start/goal outside the grid.
     """
-    weights = _to_weights(costs, allow_unknown, unknown_cost)
-    start = _check_cell(start, weights.shape, "start")
-    goal = _check_cell(goal, weights.shape, "goal")
-    passable = np.isfinite(weights)
+    _check_array(costs)
+    start = _check_cell(start, costs.shape, "start")
+    goal = _check_cell(goal, costs.shape, "goal")
+    flips = _flips(start, goal)
+    half, w_min = _half_weights(costs, allow_unknown, unknown_cost, flips)
+    view = half[1:-1, 1:-1][:: -1 if flips[0] else 1, :: -1 if flips[1] else 1]  # the caller's frame
 
     prefix: list[Cell] = []
-    if not passable[start]:
+    passable: np.ndarray | None = None  # built only when the start or goal is blocked
+    if not math.isfinite(view[start]):
+        passable = np.isfinite(view)
         entry = _nearest_cell(passable, start, start_tolerance)
         if entry is None:
             return None
         prefix = _bresenham(start, entry)[:-1]
         start = entry
-    if not passable[goal]:
+    if not math.isfinite(view[goal]):
+        passable = np.isfinite(view) if passable is None else passable
         snapped = _nearest_reachable(passable, start, goal, goal_tolerance)
         if snapped is None:
             return None
         goal = snapped
     if start == goal:
         return prefix + [start]
-    path = _search(weights, start, goal)
+    path = _search(half, start, goal, w_min, flips)
     if path is None:
         return None
     return prefix + path
+
+
+def warmup() -> float:
+    """Load (or, the first time ever, compile) the planner's numba kernels; idempotent.
+
+    Returns:
+        Wall seconds it took (about 0 once warm).
+    """
+    t0 = time.perf_counter()
+    costs = np.zeros((4, 4), dtype=np.uint8)
+    plan(costs, (0, 0), (3, 3))
+    plan(weights_from_costs(costs), (0, 0), (3, 3))
+    plan(weights_from_costs(costs).astype(np.float64), (0, 0), (3, 3))
+    return time.perf_counter() - t0
 
 
 def plan_path(
@@ -237,130 +246,258 @@ def path_length(path: Sequence[Sequence[float]]) -> float:
 # ---------------------------------------------------------------------------------------------
 # internals
 
-
-def _search(weights: np.ndarray, start: Cell, goal: Cell) -> list[Cell] | None:
-    """Exact minimum-cost path between two passable cells; None when disconnected."""
-    h, w = weights.shape
-    finite = weights[np.isfinite(weights)]
-    w_min = float(finite.min()) if finite.size else 1.0
-    straight = _octile(start, goal) * w_min
-    bound = 1.3 * straight + 20.0 * w_min
-    while True:
-        full = _crop_box(start, goal, bound / w_min, (h, w)) == (0, h, 0, w)
-        r0, r1, c0, c1 = (0, h, 0, w) if full else _crop_box(start, goal, bound / w_min, (h, w))
-        local = weights[r0:r1, c0:c1]
-        s = (start[0] - r0, start[1] - c0)
-        g = (goal[0] - r0, goal[1] - c0)
-        # Tight limits first (the wavefront stops early, like NavFn stopping at the start), growing
-        # to the crop's bound; on the full grid the last try is unbounded, which settles whether
-        # any path exists at all.
-        limits = [lim for lim in (1.05 * straight + 4.0 * w_min, 1.2 * straight + 8.0 * w_min) if lim < bound]
-        limits += [bound, math.inf] if full else [bound]
-        result = None
-        graph, pot = _reweighted_graph(local, s, w_min)
-        for limit in limits:
-            result = _run_dijkstra(graph, pot, s, g, limit)
-            if result is not None:
-                break
-        if result is not None:
-            cost, cells = result
-            if full or cost <= bound:
-                return [(r + r0, c + c0) for r, c in cells]
-            bound = cost  # the crop's path is a valid upper bound: one more pass is exact
-        elif full:
-            return None
-        else:
-            bound *= 2.0
+# pred is int32 and the node index shares a 64-bit heap key with the priority's float bits.
+_MAX_CELLS = 2**31 - 1
 
 
-def _reweighted_graph(weights: np.ndarray, start: Cell, w_min: float) -> tuple[csr_matrix, np.ndarray]:
-    """The 8-connected cost graph of a crop, reweighted by the octile potential towards ``start``.
+def _search(half: np.ndarray, start: Cell, goal: Cell, w_min: float, flips: tuple[bool, bool]) -> list[Cell] | None:
+    """Exact minimum-cost path between two passable cells; None when disconnected.
 
-    Built in float64 (the dtype scipy's Dijkstra runs in), so costs are exact.
+    ``half`` is the padded (and flipped, see :func:`_flips`) grid from :func:`_half_weights`.
+    """
+    h, w = half.shape[0] - 2, half.shape[1] - 2
+    sr, sc = _flip_cell(start, (h, w), flips)
+    gr, gc = _flip_cell(goal, (h, w), flips)
+    cols = w + 2
+    found, cells = _astar(half, (sr + 1) * cols + sc + 1, (gr + 1) * cols + gc + 1, w_min)
+    if not found:
+        return None
+    if flips[0]:
+        cells[:, 0] = h - 1 - cells[:, 0]
+    if flips[1]:
+        cells[:, 1] = w - 1 - cells[:, 1]
+    return [(r, c) for r, c in cells.tolist()]
+
+
+def _flips(start: Cell, goal: Cell) -> tuple[bool, bool]:
+    """Row/column flips that put the start at a smaller flat index than the goal.
+
+    Heap ties (equal priority to ~2^-28 relative) pop the smaller cell index first; with the start
+    "before" the goal that steers the wavefront straight at it across uniform free space instead
+    of flooding the whole band of equally short paths.
+    """
+    return start[0] > goal[0], start[1] > goal[1]
+
+
+def _flip_cell(cell: Cell, shape: tuple[int, int], flips: tuple[bool, bool]) -> Cell:
+    r, c = cell
+    return (shape[0] - 1 - r if flips[0] else r, shape[1] - 1 - c if flips[1] else c)
+
+
+@njit(cache=True, nogil=True)
+def _astar(half: np.ndarray, s: int, t: int, w_min: float) -> tuple[bool, np.ndarray]:  # pragma: no cover - jit
+    """Goal-seeded A* over padded half weights; ``s``, ``t`` are flat indices into ``half``.
+
+    The wavefront grows from the goal ``t`` in order of potential + ``w_min`` * octile distance to
+    the start (admissible and consistent for steps costing length times mean weight >= w_min);
+    once the start is popped its potential is optimal. The heap holds one uint64 per entry: the
+    float64 bits of the priority (monotone for non-negative floats) with the low mantissa bits
+    replaced by the cell index, so ordering is exact to 2^-(52 - index bits) relative and a pop
+    is one compare per child. No closed set: a popped entry is stale when the cell's current key
+    is smaller; a cell improved later is simply pushed (and expanded) again.
+
+    Returns:
+        (found, path) with path an Nx2 int64 array of unpadded (row, col) from start to goal.
+    """
+    rows, cols = half.shape
+    flat = half.ravel()
+    n = rows * cols
+    bits = 1
+    while (1 << bits) < n:
+        bits += 1
+    low = np.uint64((1 << bits) - 1)
+    high = ~low
+    s_row = s // cols
+    s_col = s - s_row * cols
+    diag = math.sqrt(2.0)
+    octile_k = diag - 1.0
+    offs = np.array([-cols - 1, -cols, -cols + 1, -1, 1, cols - 1, cols, cols + 1], dtype=np.int64)
+    lens = np.array([diag, 1.0, diag, 1.0, 1.0, diag, 1.0, diag], dtype=np.float64)
+    d_rows = np.array([-1, -1, -1, 0, 0, 1, 1, 1], dtype=np.int64)
+    d_cols = np.array([-1, 0, 1, -1, 1, -1, 0, 1], dtype=np.int64)
+    pot = np.full(n, np.inf, dtype=np.float64)
+    pred = np.empty(n, dtype=np.int32)
+    fbuf = np.empty(1, dtype=np.float64)
+    fbits = fbuf.view(np.uint64)  # float64 -> uint64 bit cast
+
+    cap = 1 << 14
+    heap = np.empty(cap, dtype=np.uint64)  # 4-ary min-heap
+    t_row = t // cols
+    dr = abs(t_row - s_row)
+    dc = abs(t - t_row * cols - s_col)
+    fbuf[0] = (max(dr, dc) + octile_k * min(dr, dc)) * w_min
+    pot[t] = 0.0
+    pred[t] = -1
+    heap[0] = (fbits[0] & high) | np.uint64(t)
+    size = 1
+    found = False
+    while size > 0:
+        top = heap[0]
+        size -= 1
+        if size > 0:
+            last = heap[size]
+            i = 0
+            while True:
+                first = 4 * i + 1
+                if first >= size:
+                    break
+                best = first
+                best_key = heap[first]
+                end = min(first + 4, size)
+                for ch in range(first + 1, end):
+                    if heap[ch] < best_key:
+                        best = ch
+                        best_key = heap[ch]
+                if best_key < last:
+                    heap[i] = best_key
+                    i = best
+                else:
+                    break
+            heap[i] = last
+        u = np.int64(top & low)
+        u_row = u // cols
+        u_col = u - u_row * cols
+        pu = pot[u]
+        dr = abs(u_row - s_row)
+        dc = abs(u_col - s_col)
+        fbuf[0] = pu + (max(dr, dc) + octile_k * min(dr, dc)) * w_min
+        if ((fbits[0] & high) | np.uint64(u)) < top:
+            continue  # stale: the cell was reached more cheaply after this entry was pushed
+        if u == s:
+            found = True
+            break
+        wu = np.float64(flat[u])
+        for k in range(8):
+            v = u + offs[k]
+            pv = pu + lens[k] * (wu + np.float64(flat[v]))  # inf on impassable cells and the border
+            if pv < pot[v]:
+                pot[v] = pv
+                pred[v] = u
+                dr = abs(u_row + d_rows[k] - s_row)
+                dc = abs(u_col + d_cols[k] - s_col)
+                fbuf[0] = pv + (max(dr, dc) + octile_k * min(dr, dc)) * w_min
+                key = (fbits[0] & high) | np.uint64(v)
+                if size == cap:
+                    cap *= 2
+                    grown = np.empty(cap, dtype=np.uint64)
+                    grown[:size] = heap[:size]
+                    heap = grown
+                i = size
+                size += 1
+                while i > 0:
+                    parent = (i - 1) >> 2
+                    parent_key = heap[parent]
+                    if key < parent_key:
+                        heap[i] = parent_key
+                        i = parent
+                    else:
+                        break
+                heap[i] = key
+    if not found:
+        return False, np.empty((0, 2), dtype=np.int64)
+    count = 1
+    node = s
+    while node != t:
+        node = pred[node]
+        count += 1
+    path = np.empty((count, 2), dtype=np.int64)
+    node = s
+    for i in range(count):
+        r = node // cols
+        path[i, 0] = r - 1
+        path[i, 1] = node - r * cols - 1
+        if i + 1 < count:
+            node = pred[node]
+    return True, path
+
+
+@njit(cache=True, nogil=True)
+def _pad_lut(
+    costs: np.ndarray, lut: np.ndarray, flip_r: bool, flip_c: bool
+) -> tuple[np.ndarray, float]:  # pragma: no cover - jit
+    """Half weights ``0.5 * lut[cost]`` (float32) in an impassable border, and the cheapest weight.
+
+    Rows and/or columns are flipped as asked (see :func:`_flips`).
+    """
+    h, w = costs.shape
+    half = np.full((h + 2, w + 2), np.inf, dtype=np.float32)
+    hl = (np.float32(0.5) * lut).astype(np.float32)
+    present = np.zeros(256, dtype=np.bool_)
+    for r in range(h):
+        rr = h - r if flip_r else r + 1
+        for c in range(w):
+            k = costs[r, c]
+            present[k] = True
+            half[rr, w - c if flip_c else c + 1] = hl[k]
+    w_min = np.inf
+    for k in range(256):
+        if present[k] and lut[k] < w_min:
+            w_min = np.float64(lut[k])
+    return half, w_min
+
+
+@njit(cache=True, nogil=True)
+def _pad_float(
+    weights: np.ndarray, flip_r: bool, flip_c: bool
+) -> tuple[np.ndarray, float, bool]:  # pragma: no cover - jit
+    """Half weights of float weights (same dtype, non-finite -> impassable) in an impassable border.
+
+    Rows and/or columns are flipped as asked (see :func:`_flips`).
+
+    Returns:
+        (half, cheapest finite weight, whether any weight is NaN).
     """
     h, w = weights.shape
-    n = h * w
-    wc = weights.astype(np.float64, copy=False)
-    padded = np.pad(wc, 1, constant_values=np.inf)
-    rows = np.abs(np.arange(h, dtype=np.float64) - start[0])[:, None]
-    cols = np.abs(np.arange(w, dtype=np.float64) - start[1])[None, :]
-    # Octile distance to the start: consistent for unit/sqrt2 steps of weight >= w_min.
-    pot = (np.maximum(rows, cols) + (_SQRT2 - 1.0) * np.minimum(rows, cols)) * w_min
-    pot_pad = np.pad(pot, 1, mode="edge")
-    data = np.empty((h, w, 8), dtype=np.float64)
-    tmp = np.empty((h, w), dtype=np.float64)
-    for k, (dr, dc) in enumerate(_OFFSETS):
-        # Work in a contiguous buffer, then one strided copy into the node-major CSR layout.
-        np.add(wc, padded[1 + dr : 1 + dr + h, 1 + dc : 1 + dc + w], out=tmp)
-        tmp *= 0.5 * (_SQRT2 if dr and dc else 1.0)
-        tmp += pot_pad[1 + dr : 1 + dr + h, 1 + dc : 1 + dc + w]
-        tmp -= pot
-        data[:, :, k] = tmp
-    data = data.reshape(-1)
-    np.maximum(data, 0.0, out=data)  # rounding can leave tiny negatives on tight edges
-    indices, indptr = _structure(h, w)
-    return csr_matrix((data, indices, indptr), shape=(n, n)), pot
+    half = np.full((h + 2, w + 2), np.inf, dtype=weights.dtype)
+    w_min = np.inf
+    has_nan = False
+    for r in range(h):
+        rr = h - r if flip_r else r + 1
+        for c in range(w):
+            x = weights[r, c]
+            if np.isfinite(x):
+                half[rr, w - c if flip_c else c + 1] = x * 0.5
+                if x < w_min:
+                    w_min = np.float64(x)
+            elif np.isnan(x):
+                has_nan = True
+    return half, w_min, has_nan
 
 
-def _run_dijkstra(
-    graph: csr_matrix, pot: np.ndarray, start: Cell, goal: Cell, limit: float
-) -> tuple[float, list[Cell]] | None:
-    """Dijkstra from ``goal`` on a reweighted graph, abandoned beyond true cost ``limit``."""
-    w = pot.shape[1]
-    si = start[0] * w + start[1]
-    gi = goal[0] * w + goal[1]
-    pot_goal = float(pot[goal])
-    reduced_limit = limit - pot_goal if math.isfinite(limit) else np.inf
-    dist, pred = dijkstra(graph, directed=True, indices=gi, return_predecessors=True, limit=max(reduced_limit, 0.0))
-    if not math.isfinite(dist[si]):
-        return None
-    cost = float(dist[si]) + pot_goal  # undo the reweighting: d = d' + pot(goal) - pot(start)
-    cells: list[Cell] = []
-    node = si
-    while node >= 0:
-        cells.append(divmod(int(node), w))
-        if node == gi:
-            break
-        node = int(pred[node])
-    return cost, cells
+def _half_weights(
+    costs: np.ndarray, allow_unknown: bool, unknown_cost: float, flips: tuple[bool, bool] = (False, False)
+) -> tuple[np.ndarray, float]:
+    """Validate a costmap or float weights; return padded half weights and the cheapest weight."""
+    _check_array(costs)
+    if costs.size >= _MAX_CELLS:
+        raise PlannerError(f"a {costs.shape[0]}x{costs.shape[1]} grid is too large for the planner (< 2^31 cells)")
+    if costs.dtype == np.uint8:
+        lut = _weight_lut(allow_unknown, unknown_cost)
+        half, w_min = _pad_lut(np.ascontiguousarray(costs), lut, flips[0], flips[1])
+    elif np.issubdtype(costs.dtype, np.floating):
+        arr = costs if costs.dtype in (np.float32, np.float64) else costs.astype(np.float64)
+        half, w_min, has_nan = _pad_float(np.ascontiguousarray(arr), flips[0], flips[1])
+        if math.isfinite(w_min) and w_min <= 0:
+            raise PlannerError(f"float weights must be positive (inf for impassable), min is {w_min}")
+        if has_nan:
+            raise PlannerError("float weights contain NaN")
+    else:
+        raise PlannerError(f"costs must be a uint8 costmap or float weights, got {costs.dtype}")
+    return half, (w_min if math.isfinite(w_min) else 1.0)
 
 
-_STRUCT_CACHE: dict[tuple[int, int], tuple[np.ndarray, np.ndarray]] = {}
+def _weight_lut(allow_unknown: bool, unknown_cost: float) -> np.ndarray:
+    """float32 weight of each uint8 cost (``inf`` where impassable)."""
+    lut = (NEUTRAL_COST + COST_FACTOR * np.arange(256, dtype=np.float64)) / NEUTRAL_COST
+    lut[INSCRIBED:] = np.inf
+    if allow_unknown:
+        lut[UNKNOWN] = max(unknown_cost, NEUTRAL_COST) / NEUTRAL_COST
+    return lut.astype(np.float32)
 
 
-def _structure(h: int, w: int) -> tuple[np.ndarray, np.ndarray]:
-    """CSR column indices and row pointers of the 8-neighbour grid graph (cached per shape)."""
-    key = (h, w)
-    if key not in _STRUCT_CACHE:
-        n = h * w
-        dtype = np.int32 if 8 * n < 2**31 else np.int64
-        offs = np.array([dr * w + dc for dr, dc in _OFFSETS], dtype=dtype)
-        idx = np.arange(n, dtype=dtype)[:, None] + offs[None, :]
-        # Border slots point off the grid; their weights are inf, so any in-range index will do.
-        np.clip(idx, 0, n - 1, out=idx)
-        indptr = np.arange(0, 8 * n + 1, 8, dtype=dtype)
-        if len(_STRUCT_CACHE) > 4:
-            _STRUCT_CACHE.clear()
-        _STRUCT_CACHE[key] = (idx.reshape(-1), indptr)
-    return _STRUCT_CACHE[key]
-
-
-def _crop_box(start: Cell, goal: Cell, bound_cells: float, shape: tuple[int, int]) -> tuple[int, int, int, int]:
-    """Bounding box of {v : cheb(v, s) + cheb(v, g) <= bound}, which holds the octile ellipse."""
-    h, w = shape
-    half = bound_cells / 2.0
-    mr = (start[0] + goal[0]) / 2.0
-    mc = (start[1] + goal[1]) / 2.0
-    r0 = max(0, int(math.floor(mr - half)) - 1)
-    r1 = min(h, int(math.ceil(mr + half)) + 2)
-    c0 = max(0, int(math.floor(mc - half)) - 1)
-    c1 = min(w, int(math.ceil(mc + half)) + 2)
-    return r0, r1, c0, c1
-
-
-def _octile(a: Cell, b: Cell) -> float:
-    dr, dc = abs(a[0] - b[0]), abs(a[1] - b[1])
-    return max(dr, dc) + (_SQRT2 - 1.0) * min(dr, dc)
+def _check_array(costs: object) -> None:
+    if not isinstance(costs, np.ndarray) or costs.ndim != 2 or costs.size == 0:
+        raise PlannerError(f"costs must be a non-empty 2D numpy array, got {type(costs).__name__}")
 
 
 def _nearest_cell(mask: np.ndarray, cell: Cell, radius: float) -> Cell | None:

@@ -7,6 +7,7 @@ import math
 import networkx as nx
 import numpy as np
 import pytest
+
 from reasonnav.navigation.costmap import INSCRIBED, LETHAL, UNKNOWN
 from reasonnav.navigation.planner import (
     PlannerConfig,
@@ -15,9 +16,9 @@ from reasonnav.navigation.planner import (
     path_length,
     plan,
     plan_path,
+    warmup,
     weights_from_costs,
 )
-
 from reasonnav.types import OccupancyGrid, Pose2D
 
 
@@ -193,3 +194,49 @@ def test_path_cost_and_length_helpers() -> None:
     assert path_cost(weights, [(0, 0), (0, 4)]) == math.inf
     assert path_length([(0, 0), (3, 4)]) == pytest.approx(5.0)
     assert path_length([(1, 1)]) == 0.0
+
+
+def test_every_direction_on_free_space_is_exact_and_unflipped() -> None:
+    # The search runs on a flipped copy of the grid (tie-breaking towards the start): each of the
+    # four quadrant directions must come back in the caller's frame with the octile optimum.
+    costs = np.zeros((60, 70), dtype=np.uint8)
+    costs[20:40, 30] = LETHAL
+    weights = weights_from_costs(costs)
+    for start, goal in (((5, 5), (50, 60)), ((50, 60), (5, 5)), ((5, 60), (50, 5)), ((50, 5), (5, 60))):
+        path = plan(costs, start, goal)
+        assert path is not None and path[0] == start and path[-1] == goal
+        steps = np.abs(np.diff(np.array(path), axis=0)).max(axis=1)
+        assert (steps == 1).all()
+        assert all(np.isfinite(weights[p]) for p in path)
+        # rel 1e-6: the networkx reference sums float32 edge weights.
+        assert path_cost(costs, path) == pytest.approx(_exact_cost(weights, start, goal), rel=1e-6)
+
+
+def test_float64_and_non_contiguous_weights() -> None:
+    rng = np.random.default_rng(11)
+    weights = 1.0 + 3.0 * rng.random((30, 40))
+    weights[rng.random((30, 40)) < 0.2] = np.inf
+    start, goal = _free_cell(rng, weights), _free_cell(rng, weights)
+    exact = _exact_cost(weights, start, goal)
+    path = plan(weights, start, goal)
+    assert path is not None
+    assert path_cost(weights, path) == pytest.approx(exact, rel=1e-9)
+    # A transposed (non-contiguous) view plans the transposed problem.
+    path_t = plan(weights.T, (start[1], start[0]), (goal[1], goal[0]))
+    assert path_t is not None
+    assert path_cost(weights.T, path_t) == pytest.approx(exact, rel=1e-9)
+
+
+def test_bad_float_weights_raise() -> None:
+    weights = np.ones((5, 5), dtype=np.float64)
+    weights[2, 2] = np.nan
+    with pytest.raises(PlannerError, match="NaN"):
+        plan(weights, (0, 0), (4, 4))
+    weights[2, 2] = 0.0
+    with pytest.raises(PlannerError, match="positive"):
+        plan(weights, (0, 0), (4, 4))
+
+
+def test_warmup_is_idempotent() -> None:
+    warmup()
+    assert warmup() >= 0.0
