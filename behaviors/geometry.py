@@ -1,0 +1,144 @@
+"""Small geometry helpers: where to stand in front of a landmark, and where to point the head."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from reasonnav.perception.landmarks import Landmark
+from reasonnav.types import CameraFrame, OccupancyGrid, Pose2D, wrap_angle
+
+
+def stand_off_pose(landmark: Landmark, robot: Pose2D, standoff: float) -> Pose2D:
+    """A pose ``standoff`` metres in front of ``landmark``, facing it.
+
+    Uses the landmark's face normal when known (in front = along the normal), else the point
+    on the line from the landmark toward the robot.
+
+    Args:
+        landmark: the target.
+        robot: the robot's current pose.
+        standoff: metres.
+
+    Returns:
+        The pose (map frame), yaw facing the landmark.
+    """
+    x, y = landmark.xy
+    if landmark.normal is not None:
+        n = float(landmark.normal)
+        return Pose2D(x + standoff * math.cos(n), y + standoff * math.sin(n), wrap_angle(n + math.pi))
+    dx, dy = robot.x - x, robot.y - y
+    d = math.hypot(dx, dy)
+    if d < 1e-6:
+        return Pose2D(robot.x, robot.y, robot.yaw)
+    ux, uy = dx / d, dy / d
+    s = min(standoff, d)
+    return Pose2D(x + s * ux, y + s * uy, math.atan2(-uy, -ux))
+
+
+def approach_pose(landmark: Landmark, robot: Pose2D, standoff: float) -> Pose2D:
+    """Where to go for a landmark: its perceived approach pose, a frontier itself, or a stand-off pose."""
+    if landmark.category == "frontier":
+        x, y = landmark.xy
+        return Pose2D(x, y, math.atan2(y - robot.y, x - robot.x))
+    if landmark.approach is not None and standoff <= 0:
+        return landmark.approach
+    if landmark.approach is not None and landmark.normal is None:
+        return landmark.approach
+    return stand_off_pose(landmark, robot, standoff)
+
+
+def camera_height(frame: CameraFrame | None, default: float = 1.4) -> float:
+    """Height of the optical centre above the floor (metres) from a frame's pose."""
+    if frame is None:
+        return default
+    return float(frame.world_T_cam[2, 3])
+
+
+def pan_tilt_towards(robot: Pose2D, point: tuple[float, float, float], cam_height: float) -> tuple[float, float]:
+    """Head angles that point the camera at a 3D map-frame point.
+
+    Returns:
+        (pan, tilt) radians: pan CCW from the base heading, tilt positive looking up.
+    """
+    dx, dy = point[0] - robot.x, point[1] - robot.y
+    pan = wrap_angle(math.atan2(dy, dx) - robot.yaw)
+    tilt = math.atan2(point[2] - cam_height, max(math.hypot(dx, dy), 1e-3))
+    return pan, tilt
+
+
+def project(frame: CameraFrame, point: tuple[float, float, float]) -> tuple[float, float, float] | None:
+    """Project a map-frame point into the image.
+
+    Returns:
+        (u, v, z): pixel column, row and depth along the optical axis (metres), or None when the
+        point is behind the camera.
+    """
+    cam_T_world = np.linalg.inv(frame.world_T_cam)
+    p = cam_T_world @ np.array([point[0], point[1], point[2], 1.0])
+    if p[2] <= 0.05:
+        return None
+    fx, fy, cx, cy = frame.intrinsics
+    return (float(fx * p[0] / p[2] + cx), float(fy * p[1] / p[2] + cy), float(p[2]))
+
+
+def crop_around(
+    frame: CameraFrame, point: tuple[float, float, float], size: tuple[float, float], margin: float = 2.2
+) -> np.ndarray | None:
+    """Crop the RGB image around a 3D point's projection, sized from the object's metric size.
+
+    Args:
+        frame: the (full-resolution) frame.
+        point: map-frame centre of the object, metres.
+        size: (width, height) of the object, metres.
+        margin: crop size as a multiple of the object's projected size.
+
+    Returns:
+        The crop (HxWx3 uint8), or None when the point is not in view.
+    """
+    proj = project(frame, point)
+    if proj is None:
+        return None
+    u, v, z = proj
+    fx, fy = frame.intrinsics[0], frame.intrinsics[1]
+    half_w = max(24.0, margin * fx * max(size[0], 0.2) / z / 2.0)
+    half_h = max(24.0, margin * fy * max(size[1], 0.15) / z / 2.0)
+    x0, x1 = int(max(0, u - half_w)), int(min(frame.width, u + half_w))
+    y0, y1 = int(max(0, v - half_h)), int(min(frame.height, v + half_h))
+    if x1 - x0 < 8 or y1 - y0 < 8:
+        return None
+    return np.ascontiguousarray(frame.rgb[y0:y1, x0:x1])
+
+
+def is_clear(grid: OccupancyGrid | None, x: float, y: float, radius: float = 0.4) -> bool:
+    """Whether no occupied cell of the robot's own map lies within ``radius`` metres of (x, y).
+
+    Unknown cells count as clear (the planner decides about them). A missing grid is clear.
+    """
+    if grid is None:
+        return True
+    r0, c0 = grid.world_to_cell(x, y)
+    n = int(math.ceil(radius / grid.resolution))
+    rows, cols = grid.shape
+    ra, rb = max(0, r0 - n), min(rows, r0 + n + 1)
+    ca, cb = max(0, c0 - n), min(cols, c0 + n + 1)
+    if ra >= rb or ca >= cb:
+        return True
+    occ = grid.data[ra:rb, ca:cb] >= OccupancyGrid.OCCUPIED_THRESHOLD
+    if not occ.any():
+        return True
+    rr, cc = np.nonzero(occ)
+    cx = grid.origin[0] + (cc + ca + 0.5) * grid.resolution
+    cy = grid.origin[1] + (rr + ra + 0.5) * grid.resolution
+    return bool(np.min(np.hypot(cx - x, cy - y)) > radius)
+
+
+def first_clear(grid: OccupancyGrid | None, poses: list[Pose2D], start: int, radius: float = 0.4) -> Pose2D:
+    """The first pose from index ``start`` on (cycling) that :func:`is_clear`; ``poses[start]`` if none is."""
+    n = len(poses)
+    for k in range(n):
+        p = poses[(start + k) % n]
+        if is_clear(grid, p.x, p.y, radius):
+            return p
+    return poses[start % n]

@@ -1,0 +1,373 @@
+"""One delivery episode: a simulated building, a goal, a backend, an ablation -> success, time, distance.
+
+``run_episode(EpisodeConfig(world="small", goal="103"))`` builds the simulator, the perception
+stream, the backend and the behaviour tree, ticks the tree until the goal's label is read or the
+time limit passes (robot clock), and writes the JSONL log (appended and flushed as things happen),
+a map PNG per decision and a final map with the path and numbered landmarks.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import py_trees
+
+from reasonnav.behaviors import keys
+from reasonnav.behaviors.update_goal import floor_of_room
+from reasonnav.eplog import EpisodeLog
+from reasonnav.trees.config import ABLATIONS, TreeConfig
+
+
+class GoalError(ValueError):
+    """A goal string that is neither a room number nor a name."""
+
+
+class EpisodeConfigError(ValueError):
+    """An episode setting that is out of range or unknown."""
+
+
+_ROOM_GOAL = re.compile(r"^(?:room\s*|rm\.?\s*|#\s*)?([A-Za-z]?\d{1,5}[A-Za-z]?)$", re.IGNORECASE)
+_NAME_GOAL = re.compile(r"^[A-Za-z][A-Za-z .'\-]{0,60}$")
+
+
+def parse_goal(goal: str | None) -> tuple[str | None, str | None]:
+    """Split a goal into (goal, goal_room).
+
+    ``"3027"`` / ``"Room 3027"`` -> ("3027", "3027"); ``"Dr. Lee"`` -> ("Dr. Lee", None); None -> (None, None).
+
+    Raises:
+        GoalError: an empty, overlong or malformed goal (say what is accepted).
+    """
+    if goal is None:
+        return None, None
+    text = str(goal).strip()
+    m = _ROOM_GOAL.match(text)
+    if m:
+        room = m.group(1).upper()
+        return room, room
+    if _NAME_GOAL.match(text) and any(c.isalpha() for c in text):
+        return text, None
+    raise GoalError(
+        f"goal {goal!r} is neither a room number (e.g. '3027', 'Room 3027', 'B214') nor a staff name "
+        f"(letters, spaces, '.', '-', e.g. 'Dr. Lee'); pass None to ask a person for the task"
+    )
+
+
+@dataclass
+class EpisodeConfig:
+    """One episode's settings.
+
+    Attributes:
+        world: built-in world name or floor-plan file.
+        goal: room number, staff name, or None to ask the nearest person for the task.
+        start: start pose (floorplan Start, or dict x/y/yaw[deg]/floor); None: the plan's start.
+        backend: ``offline``, ``openai``, ``closest`` or ``random``.
+        ablation: one of the paper's ablations (``closest`` / ``random`` also pick the backend).
+        seed: seeds sim noise, detector errors and NPC wording.
+        time_limit: robot seconds (paper: 900).
+        out_dir: folder for the log and pictures.
+        decision_latency: modelled robot seconds per backend call (None: measured).
+        detector: ``default`` (realistic errors) or ``ideal``.
+        tick: robot seconds per tree tick.
+        speech: ``text`` (the simulator's channel) or ``audio``.
+        progress: print progress lines (through ``on_progress``).
+        task_goal: what a person answers to "How can I help you?" when ``goal`` is None.
+        use_directory: look staff names up in the building directory first (modelled latency).
+        goal_floor: the goal's floor when the room number does not tell it.
+        backend_config: extra keyword arguments for the backend.
+    """
+
+    world: str = "hospital"
+    goal: str | None = "3027"
+    start: Any = None
+    backend: str = "offline"
+    ablation: str = "full"
+    seed: int = 0
+    time_limit: float = 900.0
+    out_dir: Path = Path("runs/episode")
+    decision_latency: float | None = 2.0
+    detector: str = "default"
+    tick: float = 0.1
+    speech: str = "text"
+    progress: bool = True
+    task_goal: str | None = None
+    use_directory: bool = True
+    goal_floor: int | None = None
+    backend_config: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        self.out_dir = Path(self.out_dir)
+        if self.ablation not in ABLATIONS:
+            raise EpisodeConfigError(f"unknown ablation {self.ablation!r}; choose one of {', '.join(ABLATIONS)}")
+        if self.detector not in ("default", "ideal"):
+            raise EpisodeConfigError(f"detector must be 'default' or 'ideal', got {self.detector!r}")
+        if self.speech not in ("text", "audio"):
+            raise EpisodeConfigError(f"speech must be 'text' or 'audio', got {self.speech!r}")
+        if not (isinstance(self.time_limit, int | float) and math.isfinite(self.time_limit) and self.time_limit > 0):
+            raise EpisodeConfigError(f"time_limit must be a number of seconds > 0, got {self.time_limit!r}")
+        if not (self.tick > 0 and self.tick <= 1.0):
+            raise EpisodeConfigError(f"tick must be in (0, 1] s, got {self.tick!r}")
+        parse_goal(self.goal)  # raises GoalError early
+
+    @property
+    def effective_backend(self) -> str:
+        """The backend actually used (the ``closest`` / ``random`` ablations replace it)."""
+        return self.ablation if self.ablation in ("closest", "random") else self.backend
+
+
+@dataclass
+class EpisodeResult:
+    """What an episode achieved.
+
+    Attributes:
+        success: the goal's label was read in time.
+        duration: robot seconds (modelled decision latency included).
+        distance: metres driven (simulator truth).
+        decisions: landmark decisions made.
+        vlm_calls: backend calls made.
+        tokens: prompt + completion tokens reported by the backend.
+        cost: USD reported by the backend.
+        failure_reason: "" on success; "timeout", "no task", "error: ..." otherwise.
+        log_path: the JSONL log.
+        map_png: the final map picture.
+        wall_time: host seconds the episode took.
+        sim_wall_ratio: robot seconds per host second.
+        trajectory: (x, y) robot positions (map frame, ~1 Hz).
+        final_floor: the floor the robot ended on.
+    """
+
+    success: bool
+    duration: float
+    distance: float
+    decisions: int
+    vlm_calls: int
+    tokens: int
+    cost: float
+    failure_reason: str
+    log_path: Path
+    map_png: Path | None
+    wall_time: float
+    sim_wall_ratio: float
+    trajectory: list[tuple[float, float]] = field(default_factory=list)
+    final_floor: int = 0
+
+
+class AudioChannelRobot:
+    """``speech="audio"``: a Robot whose replies pass through speech synthesis and recognition.
+
+    Everything is delegated to the wrapped robot; ``heard()`` synthesizes the person's answer,
+    recognizes it with the offline recognizer (recognition errors included) in a worker thread,
+    and returns None until the transcript is ready, so the tree never blocks.
+
+    Args:
+        robot: the simulated robot.
+        dialogue: a :class:`reasonnav.speech.AudioDialogue`.
+    """
+
+    def __init__(self, robot: Any, dialogue: Any) -> None:
+        self._robot = robot
+        self._dialogue = dialogue
+        self._question = ""
+        self._future: Any = None
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._robot, name)
+
+    def say(self, text: str) -> None:
+        """Say ``text`` (remembered as the question of the next exchange)."""
+        self._question = text
+        self._robot.say(text)
+
+    def listen(self, timeout: float) -> None:
+        """Start listening; forget the previous transcript."""
+        self._future = None
+        self._robot.listen(timeout)
+
+    def heard(self) -> str | None:
+        """The recognized reply, "" for silence, None while listening or recognizing."""
+        if self._future is None:
+            text = self._robot.heard()
+            if text is None:
+                return None
+            from reasonnav.behaviors.backend_call import executor
+
+            self._future = executor().submit(self._dialogue.exchange, self._question, text)
+        if not self._future.done():
+            return None
+        return str(self._future.result())
+
+
+def _start_of(cfg: EpisodeConfig, plan: Any) -> Any:
+    from reasonnav.sim.floorplan import Start
+
+    s = cfg.start
+    if s is None or isinstance(s, Start):
+        return s
+    if isinstance(s, dict):
+        floor = s.get("floor")
+        return Start(floor=plan.start.floor if floor is None else int(floor), x=float(s["x"]), y=float(s["y"]),
+                     yaw=float(s.get("yaw", 0.0)))
+    raise EpisodeConfigError(f"start must be a Start, a dict with x/y[/yaw/floor] or None, got {s!r}")
+
+
+def _backend_stats(log: EpisodeLog) -> tuple[int, float]:
+    tokens, cost = 0, 0.0
+    for rec in log.records:
+        r = rec.get("record")
+        if isinstance(r, dict):
+            tokens += int(r.get("tokens_in") or 0) + int(r.get("tokens_out") or 0)
+            cost += float(r.get("cost_usd") or 0.0)
+    return tokens, cost
+
+
+def run_episode(cfg: EpisodeConfig, on_progress: Callable[[str], None] | None = None) -> EpisodeResult:
+    """Run one episode in the simulator.
+
+    Args:
+        cfg: the episode.
+        on_progress: called with a progress line (sim time, distance, skill, landmark) every ~5 s.
+
+    Returns:
+        The result (a failure is a result, not an exception).
+
+    Raises:
+        GoalError, EpisodeConfigError, FloorPlanError, ValueError: bad input, before anything runs.
+    """
+    from reasonnav.perception.landmarks import MemoryBank
+    from reasonnav.perception.sim_detector import SimDetector, SimDetectorConfig
+    from reasonnav.perception.stream import PerceptionStream
+    from reasonnav.sim.directory import StaffDirectory
+    from reasonnav.sim.floorplan import load_floorplan
+    from reasonnav.sim.robot import SimConfig, SimRobot
+    from reasonnav.trees.root import create_root
+    from reasonnav.trees.runner import TreeRunner
+    from reasonnav.vlm.factory import make_backend
+
+    goal, goal_room = parse_goal(cfg.goal)
+    plan = load_floorplan(cfg.world)
+    start = _start_of(cfg, plan)
+    backend = make_backend(cfg.effective_backend, **cfg.backend_config)
+    fallback = make_backend("closest") if cfg.effective_backend != "closest" else None
+
+    wall0 = time.perf_counter()
+    cfg.out_dir.mkdir(parents=True, exist_ok=True)
+    dialogue = None
+    if cfg.speech == "audio":
+        from reasonnav.speech import AudioDialogue
+
+        dialogue = AudioDialogue(workdir=cfg.out_dir / "audio")  # SpeechUnavailable names what is missing
+    sim_robot = SimRobot(plan, SimConfig(), seed=cfg.seed, start=start, task_goal=cfg.task_goal)
+    robot: Any = sim_robot if dialogue is None else AudioChannelRobot(sim_robot, dialogue)
+    log = EpisodeLog(cfg.out_dir / "episode.jsonl", clock=robot.clock)
+    tree_cfg = TreeConfig(ablation=cfg.ablation, goal=goal, time_limit=cfg.time_limit,
+                          decision_latency=cfg.decision_latency)
+    bank = MemoryBank()
+    bank.hidden_categories = tree_cfg.hidden_categories
+    det_cfg = SimDetectorConfig.ideal() if cfg.detector == "ideal" else SimDetectorConfig.default()
+    detector = SimDetector(sim_robot.world.labels, det_cfg, seed=cfg.seed)
+    stream = PerceptionStream(detector, bank, floor_fn=robot.floor)
+
+    log.write("episode_start", world=plan.name, goal=goal, goal_room=goal_room, start=robot.pose(),
+              floor=robot.floor(), backend=getattr(backend, "name", cfg.effective_backend), ablation=cfg.ablation,
+              seed=cfg.seed, time_limit=cfg.time_limit, decision_latency=cfg.decision_latency, detector=cfg.detector,
+              speech=cfg.speech)
+
+    # Names: ask the building directory first (a modelled query, counted in the duration).
+    if goal is not None and goal_room is None and cfg.use_directory:
+        directory = StaffDirectory(plan)
+        goal_room = directory.lookup(goal)
+        robot.spin_once(directory.latency)
+        log.write("directory", name=goal, room=goal_room, latency=directory.latency)
+
+    py_trees.blackboard.Blackboard.clear()
+    bb = py_trees.blackboard.Client(name="episode", namespace=keys.NAMESPACE)
+    for k in keys.ALL_KEYS:
+        bb.register_key(key=k, access=py_trees.common.Access.WRITE)
+    bb.set(keys.GOAL, goal)
+    bb.set(keys.GOAL_ROOM, goal_room)
+    bb.set(keys.GOAL_REACHED, False)
+    bb.set(keys.FLOOR, robot.floor())
+    bb.set(keys.TARGET_FLOOR, cfg.goal_floor if cfg.goal_floor is not None else floor_of_room(goal_room))
+    bb.set(keys.DECISIONS, 0)
+    bb.set(keys.SKILL, "")
+
+    root = create_root(tree_cfg)
+    trajectory: list[tuple[float, float]] = []
+    runner = TreeRunner(root, robot, tick=cfg.tick, log=log, bank=bank, backend=backend, fallback=fallback,
+                        stream=stream, config=tree_cfg, trajectory=trajectory)
+    guard = next(n for n in root.iterate() if type(n).__name__ == "EpisodeGuard")
+    t0 = robot.clock()
+    state = {"next_pose": t0, "next_progress": t0}
+
+    def on_step(r: TreeRunner) -> None:
+        now = robot.clock()
+        if now >= state["next_pose"]:
+            state["next_pose"] = now + 1.0
+            pose = robot.pose()
+            trajectory.append((pose.x, pose.y))
+            log.write("pose", x=round(pose.x, 3), y=round(pose.y, 3), yaw=round(pose.yaw, 3), floor=robot.floor(),
+                      distance=round(robot.distance_travelled, 2))
+        if on_progress is not None and cfg.progress and now >= state["next_progress"]:
+            state["next_progress"] = now + 5.0
+            skill = bb.get(keys.SKILL) or "-"
+            lm = bb.get(keys.LANDMARK) if bb.exists(keys.LANDMARK) else None
+            on_progress(f"t={now - t0:6.1f} s  d={robot.distance_travelled:6.1f} m  floor {robot.floor()}  "
+                        f"skill {skill:9s} landmark {lm or '-'}  decisions {bb.get(keys.DECISIONS)}")
+
+    failure = ""
+    status = py_trees.common.Status.RUNNING
+    try:
+        # The guard ends the episode at the limit; the margin only stops a stuck loop.
+        status = runner.run(max_time=cfg.time_limit + 30.0, on_step=on_step)
+    except Exception as exc:  # a bug or a backend crash ends this episode cleanly, with the cause logged
+        failure = f"error: {type(exc).__name__}: {exc}"
+        log.write("error", error=failure)
+    finally:
+        runner.shutdown()
+    success = status == py_trees.common.Status.SUCCESS and bool(bb.get(keys.GOAL_REACHED))
+    if not success and not failure:
+        failure = guard.reason or ("no task" if bb.get(keys.GOAL_ROOM) is None and goal is None else "timeout")
+    duration = robot.clock() - t0
+    wall = time.perf_counter() - wall0
+    tokens, cost = _backend_stats(log)
+    map_png = _final_map(robot, bank, trajectory, cfg.out_dir)
+    result = EpisodeResult(
+        success=success,
+        duration=round(duration, 3),
+        distance=round(robot.distance_travelled, 3),
+        decisions=int(bb.get(keys.DECISIONS) or 0),
+        vlm_calls=runner.calls.completed,
+        tokens=tokens,
+        cost=cost,
+        failure_reason="" if success else failure,
+        log_path=cfg.out_dir / "episode.jsonl",
+        map_png=map_png,
+        wall_time=round(wall, 3),
+        sim_wall_ratio=round(duration / wall, 3) if wall > 0 else 0.0,
+        trajectory=trajectory,
+        final_floor=robot.floor(),
+    )
+    log.write("episode_end", success=success, duration=result.duration, distance=result.distance,
+              decisions=result.decisions, vlm_calls=result.vlm_calls, failure_reason=result.failure_reason,
+              wall_time=result.wall_time, goal_room=bb.get(keys.GOAL_ROOM), floor=robot.floor())
+    log.close()
+    robot.close()
+    return result
+
+
+def _final_map(robot: Any, bank: Any, trajectory: list[tuple[float, float]], out_dir: Path) -> Path | None:
+    """The map with the path and numbered landmarks (None if it cannot be drawn)."""
+    try:
+        from reasonnav.perception.map_image import render_decision_map, save_png
+
+        snap = bank.snapshot(robot.pose(), robot.floor())
+        img = render_decision_map(robot.occupancy(), snap, size=768, trajectory=trajectory)
+        return Path(save_png(img, out_dir / "map_final.png"))
+    except Exception:  # the picture is a by-product: never fail an episode over it
+        return None

@@ -1,0 +1,35 @@
+"""Door skill (room-label reading, paper Sec. 3.2).
+
+Approach the door, pan the camera while the detector looks for a ``room label``, move closer
+to it, read it (backend prompt 2), attach the text to the door; the episode guard ends the
+episode when it is the goal.
+"""
+
+from __future__ import annotations
+
+import py_trees
+
+from reasonnav.behaviors.approach_closer import ApproachCloser
+from reasonnav.behaviors.pan_tilt import PanTiltSearch
+from reasonnav.behaviors.read_label import ReadLabel
+from reasonnav.behaviors.recovery import create_recovery, spin_recovery
+from reasonnav.skills.common import approach_with_recovery, head_home
+
+
+def create_door_subtree(config: object) -> py_trees.behaviour.Behaviour:
+    """Sequence: Approach, PanTiltSearch(room label), ApproachCloser, ReadLabel, head home.
+
+    Args:
+        config: a TreeConfig.
+    """
+    return py_trees.composites.Sequence(
+        name="Door skill",
+        memory=True,
+        children=[
+            approach_with_recovery(config, standoff=config.door_standoff, name="Approach door"),  # type: ignore[attr-defined]
+            PanTiltSearch(name="Search room label"),
+            create_recovery(ApproachCloser(name="Move closer to label"), spin_recovery(), retries=3),
+            ReadLabel(),
+            head_home(),
+        ],
+    )

@@ -1,0 +1,63 @@
+"""Elevator skill (paper appendix, multi-floor extension).
+
+Press the call button, wait until the door opens (centre depth of the camera over a threshold),
+enter, turn to face the door, ask the person inside for the floor ("Could you press floor N,
+please?"), wait for the door to close and open again, exit, reset the map and landmarks and
+record the new floor.
+"""
+
+from __future__ import annotations
+
+import math
+
+import py_trees
+
+from reasonnav.behaviors.elevator_moves import EnterElevator, ExitElevator, NeedsRide, OnFloor
+from reasonnav.behaviors.pan_tilt import PointHeadAt
+from reasonnav.behaviors.press_button import PressButton
+from reasonnav.behaviors.recovery import create_recovery, spin_recovery
+from reasonnav.behaviors.reset_maps import ResetMaps
+from reasonnav.behaviors.rotate import Rotate
+from reasonnav.behaviors.speak import Speak
+from reasonnav.behaviors.wait_door_open import WaitDoorOpen
+from reasonnav.behaviors.wait_for import ClockTimeout
+from reasonnav.skills.common import approach_with_recovery, head_home
+
+FLOOR_REQUEST = "Could you press floor {floor}, please?"
+INSIDE_OPEN_DEPTH = 1.3
+"""Metres of centre depth above which the door is open, seen from inside the car."""
+
+
+def create_elevator_subtree(config: object) -> py_trees.behaviour.Behaviour:
+    """The elevator ride as one Sequence (memory); each wait is bounded on the robot clock.
+
+    Args:
+        config: a TreeConfig (elevator_standoff, door_open_depth, door_wait_timeout).
+    """
+    wait = float(config.door_wait_timeout)  # type: ignore[attr-defined]
+    return py_trees.composites.Sequence(
+        name="Elevator skill",
+        memory=True,
+        children=[
+            NeedsRide(),
+            approach_with_recovery(config, standoff=config.elevator_standoff, name="Approach elevator"),  # type: ignore[attr-defined]
+            head_home(),
+            PressButton(name="Press call", target="call"),
+            # Paper: "the robot moves to face the door" - here the head turns to the door's centre.
+            py_trees.decorators.FailureIsSuccess(name="Look at door (best effort)",
+                                                 child=PointHeadAt(name="Look at door")),
+            ClockTimeout("Door open? (bounded)", WaitDoorOpen(name="Wait door open"), wait),
+            create_recovery(EnterElevator(), spin_recovery(angle=0.3, wait=0.5), retries=1),
+            Rotate(name="Face the door", angle=math.pi),
+            head_home(),
+            Speak(name="Ask for floor", text=FLOOR_REQUEST, text_key=None),
+            # Inside, the door is ~1 m away (closed: ~0.6 m of depth); the corridor beyond is >= 1.2 m.
+            ClockTimeout("Door closed? (bounded)", WaitDoorOpen(name="Wait door closed", open=False,
+                                                                threshold=INSIDE_OPEN_DEPTH), wait),
+            ClockTimeout("Door open again? (bounded)", WaitDoorOpen(name="Wait door open on arrival",
+                                                                    threshold=INSIDE_OPEN_DEPTH), wait),
+            OnFloor(),
+            create_recovery(ExitElevator(), spin_recovery(angle=0.3, wait=0.5), retries=1),
+            ResetMaps(),
+        ],
+    )

@@ -1,0 +1,34 @@
+"""Sign skill (sign reading, paper Sec. 3.2): approach, read, bin arrows into global cardinals, attach."""
+
+from __future__ import annotations
+
+import py_trees
+
+from reasonnav.behaviors import keys
+from reasonnav.behaviors.approach_closer import ApproachCloser
+from reasonnav.behaviors.read_sign import ReadSign
+from reasonnav.behaviors.recovery import create_recovery, spin_recovery
+from reasonnav.skills.common import approach_with_recovery, head_home
+
+
+def create_sign_subtree(config: object) -> py_trees.behaviour.Behaviour:
+    """Sequence: Approach, face the sign with the head on it, ReadSign, head home.
+
+    Args:
+        config: a TreeConfig.
+    """
+    return py_trees.composites.Sequence(
+        name="Sign skill",
+        memory=True,
+        children=[
+            approach_with_recovery(config, standoff=config.sign_standoff, name="Approach sign"),  # type: ignore[attr-defined]
+            create_recovery(
+                ApproachCloser(name="Face sign", landmark_key=keys.LANDMARK, fallback_key=None,
+                               distance=config.sign_standoff),  # type: ignore[attr-defined]
+                spin_recovery(),
+                retries=1,
+            ),
+            ReadSign(),
+            head_home(),
+        ],
+    )

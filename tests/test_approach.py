@@ -1,0 +1,44 @@
+import math
+
+import py_trees
+from py_trees.common import Status
+
+from reasonnav.behaviors.approach import Approach
+from reasonnav.behaviors.wait_for import WaitFor
+from reasonnav.trees.harness import SimHarness
+from reasonnav.types import NavState
+
+
+def test_approach_door_then_unknown_then_interrupted():
+    h = SimHarness("small", start=(6.0, 1.2, 0.0))
+    try:
+        h.look(1.5)
+        door = h.nearest("door", (8.5, 2.5), 1.0)
+        assert door is not None, [lm.id for lm in h.bank.objects()]
+        leaf = Approach(standoff=1.2)
+        status = h.run(leaf, max_time=30.0, landmark=door.id)
+        print(h.runner.ascii())
+        assert status == Status.SUCCESS
+        pose = h.robot.pose()
+        # 1.2 m in front of the door (its normal points south into the corridor), facing it.
+        assert math.hypot(pose.x - door.xy[0], pose.y - (door.xy[1] - 1.2)) < 0.45
+        assert math.cos(pose.yaw - math.pi / 2) > 0.9
+
+        missing = Approach(name="Approach missing")
+        assert h.run(missing, max_time=2.0, landmark="door_999") == Status.FAILURE
+        assert "no landmark" in missing.feedback_message
+
+        # Interrupted by a higher priority (the Parallel's other child succeeds): the goal is cancelled.
+        interrupted = Approach(name="Approach interrupted", standoff=2.8)
+        par = py_trees.composites.Parallel(
+            name="Interrupt", policy=py_trees.common.ParallelPolicy.SuccessOnOne(),
+            children=[WaitFor(name="Higher priority", duration=1.0), interrupted],
+        )
+        h.bb.set("landmark", door.id)
+        h.run(par, max_time=5.0, with_stream=False)
+        print(py_trees.display.unicode_tree(par, show_status=True))
+        assert interrupted.status == Status.INVALID
+        assert h.robot.navigation_status().state == NavState.CANCELED
+        assert h.log.of_kind("nav_cancelled")
+    finally:
+        h.close()

@@ -1,0 +1,21 @@
+from py_trees.common import Status
+
+from reasonnav.behaviors.checks import CheckGoalKnown, IsCategory, RecordSkill
+from reasonnav.trees.harness import SimHarness
+
+
+def test_is_category_goal_known_and_record_skill():
+    h = SimHarness("small", start=(6.0, 1.2, 0.0))
+    try:
+        h.look(1.5)
+        door = h.bank.objects("door")[0]
+        assert h.run(IsCategory("door"), max_time=0.2, landmark=door.id, with_stream=False) == Status.SUCCESS
+        assert h.bb.get("skill") == "door"
+        assert h.run(IsCategory("sign"), max_time=0.2, with_stream=False) == Status.FAILURE
+        assert h.run(CheckGoalKnown(), max_time=0.2, with_stream=False) == Status.FAILURE
+        h.set_goal("Dr. Lee")
+        assert h.run(CheckGoalKnown(name="Known"), max_time=0.2, with_stream=False) == Status.SUCCESS
+        assert h.run(RecordSkill("Rec", success=False), max_time=0.2, with_stream=False) == Status.SUCCESS
+        assert h.log.of_kind("skill")[-1]["success"] is False
+    finally:
+        h.close()

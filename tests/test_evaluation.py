@@ -1,0 +1,123 @@
+"""Evaluation: suites, metrics with the paper's failure penalties, SPL, failure table, resumability."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict
+from pathlib import Path
+
+import pytest
+
+from reasonnav.evaluation import (
+    FAIL_DISTANCE,
+    FAIL_DURATION,
+    EpisodeRecord,
+    SuiteError,
+    Task,
+    _mentions_target,
+    failure_table,
+    list_suites,
+    load_suite,
+    markdown_table,
+    resolve_goal,
+    run_suite,
+    summarise,
+)
+
+
+def _rec(task: str, ablation: str, success: bool, duration: float, distance: float, shortest: float | None = 10.0,
+         causes: list[str] | None = None) -> EpisodeRecord:
+    return EpisodeRecord(
+        suite="s", task=task, ablation=ablation, backend="offline", success=success, duration=duration,
+        distance=distance, shortest=shortest, decisions=5, vlm_calls=7, tokens=0, cost=0.0,
+        failure_reason="" if success else "timeout", causes=causes or [], wall_time=1.0, latency_model="modelled",
+        log_path="",
+    )
+
+
+def test_builtin_suites_load() -> None:
+    names = list_suites()
+    assert {"hospital", "generated", "multifloor", "nosigns"} <= set(names)
+    hospital = load_suite("hospital")
+    assert len(hospital.tasks) == 14
+    assert len({(t.goal, tuple(sorted((t.start or {}).items()))) for t in hospital.tasks}) == 14
+
+
+def test_bad_suites_give_clear_errors(tmp_path: Path) -> None:
+    with pytest.raises(SuiteError, match="unknown suite"):
+        load_suite("no-such-suite")
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("name: x\ntasks:\n  - {id: a, world: small}\n")
+    with pytest.raises(SuiteError, match=r"tasks\[0\]: missing 'goal'"):
+        load_suite(bad)
+    bad.write_text("name: x\ntasks:\n  - {id: a, world: small, goal: '101', colour: red}\n")
+    with pytest.raises(SuiteError, match="unknown key"):
+        load_suite(bad)
+    bad.write_text("name: x\ntasks:\n  - {id: a, world: small, goal: '101'}\n  - {id: a, world: small, goal: '102'}\n")
+    with pytest.raises(SuiteError, match="duplicate id"):
+        load_suite(bad)
+
+
+def test_summary_counts_failures_as_paper_penalties() -> None:
+    recs = [_rec("a", "full", True, 100.0, 20.0, shortest=10.0), _rec("b", "full", False, 333.0, 44.0)]
+    (row,) = summarise(recs)
+    assert row["success_rate"] == 50.0
+    assert row["avg_duration_s"] == pytest.approx((100.0 + FAIL_DURATION) / 2)
+    assert row["avg_distance_m"] == pytest.approx((20.0 + FAIL_DISTANCE) / 2)
+    # SPL: success weighted by shortest / max(actual, shortest); failures count 0.
+    assert row["spl"] == pytest.approx((10.0 / 20.0 + 0.0) / 2)
+
+
+def test_failure_table_percentages() -> None:
+    recs = [
+        _rec("a", "full", False, 900, 100, causes=["timeout", "detection missed"]),
+        _rec("b", "full", False, 900, 100, causes=["timeout", "reasoning failure"]),
+        _rec("c", "full", True, 50, 10),
+    ]
+    table = {r["cause"]: r for r in failure_table(recs)}
+    assert table["timeout"]["count"] == 2
+    assert table["timeout"]["percentage"] == pytest.approx(50.0)
+    assert table["detection missed"]["percentage"] == pytest.approx(25.0)
+    md = markdown_table(list(table.values()), [("cause", "Cause", ""), ("percentage", "%", ".1f")])
+    assert "| timeout | 50.0 |" in md
+
+
+def test_mentions_target_ranges() -> None:
+    assert _mentions_target("{'North': ['Room 3026-3040']}", "3027")
+    assert not _mentions_target("{'North': ['Room 3001-3012']}", "3027")
+    assert _mentions_target("go to B210-B230", "B214")
+
+
+def test_resolve_auto_goals() -> None:
+    far = resolve_goal("auto-far", "small")
+    mid = resolve_goal("auto-mid", "small")
+    assert far != mid
+    assert resolve_goal("3027", "hospital") == "3027"
+    with pytest.raises(SuiteError):
+        resolve_goal("auto-nonsense", "small")
+
+
+def test_run_suite_resumes_finished_episodes(tmp_path: Path) -> None:
+    # A finished episode's result.json is reused and not run again (no simulator is started here).
+    out = tmp_path / "bench"
+    rec = _rec("t1", "full", True, 12.0, 3.0)
+    (out / "full" / "t1").mkdir(parents=True)
+    (out / "full" / "t1" / "result.json").write_text(json.dumps(asdict(rec)))
+    suite_file = tmp_path / "s.yaml"
+    suite_file.write_text("name: s\ntasks:\n  - {id: t1, world: small, goal: '101'}\n")
+    records = run_suite(load_suite(suite_file), ["full"], out_dir=out, progress=False)
+    assert records == [rec]
+
+
+def test_vlm_only_ablations_need_a_vlm(tmp_path: Path) -> None:
+    suite_file = tmp_path / "s.yaml"
+    suite_file.write_text("name: s\ntasks:\n  - {id: t1, world: small, goal: '101'}\n")
+    with pytest.raises(SuiteError, match="--backend openai"):
+        run_suite(load_suite(suite_file), ["no-map-image"], out_dir=tmp_path / "o", progress=False)
+    with pytest.raises(SuiteError, match="unknown ablation"):
+        run_suite(load_suite(suite_file), ["bogus"], out_dir=tmp_path / "o", progress=False)
+
+
+def test_task_defaults() -> None:
+    t = Task(id="x", world="small", goal="101")
+    assert t.time_limit == 900.0 and t.start is None

@@ -1,0 +1,53 @@
+import math
+
+import numpy as np
+
+from reasonnav.behaviors.geometry import (
+    approach_pose,
+    crop_around,
+    first_clear,
+    is_clear,
+    pan_tilt_towards,
+    project,
+    stand_off_pose,
+)
+from reasonnav.perception.landmarks import Landmark
+from reasonnav.types import CameraFrame, OccupancyGrid, Pose2D
+
+
+def test_stand_off_and_approach_poses():
+    door = Landmark(id="door_0", category="door", position=(3.0, 2.4, 1.4), normal=-math.pi / 2)
+    p = stand_off_pose(door, Pose2D(0, 0, 0), 1.5)
+    assert math.isclose(p.x, 3.0, abs_tol=1e-9) and math.isclose(p.y, 0.9) and math.isclose(p.yaw, math.pi / 2)
+    person = Landmark(id="person_0", category="person", position=(4.0, 0.0, 0.9))
+    q = stand_off_pose(person, Pose2D(0, 0, 0), 1.0)
+    assert math.isclose(q.x, 3.0) and math.isclose(q.yaw, 0.0, abs_tol=1e-9)
+    front = Landmark(id="frontier_1_1", category="frontier", position=(1.0, 1.0, 0.0))
+    f = approach_pose(front, Pose2D(0, 0, 0), 1.0)
+    assert (f.x, f.y) == (1.0, 1.0) and math.isclose(f.yaw, math.pi / 4)
+
+
+def test_pan_tilt_towards_and_projection():
+    pan, tilt = pan_tilt_towards(Pose2D(0, 0, math.pi / 2), (1.0, 1.0, 1.45 + math.sqrt(2)), 1.45)
+    assert math.isclose(pan, -math.pi / 4) and math.isclose(tilt, math.pi / 4)
+    # Camera at the origin looking along +x (map): optical z = map x, optical x = -map y, optical y = -map z.
+    T = np.eye(4)
+    T[:3, 0], T[:3, 1], T[:3, 2] = [0, -1, 0], [0, 0, -1], [1, 0, 0]
+    frame = CameraFrame(rgb=np.zeros((100, 200, 3), np.uint8), depth=np.ones((100, 200), np.float32),
+                        intrinsics=(100.0, 100.0, 99.5, 49.5), world_T_cam=T, stamp=0.0)
+    u, v, z = project(frame, (2.0, 0.0, 0.0))
+    assert math.isclose(u, 99.5) and math.isclose(v, 49.5) and math.isclose(z, 2.0)
+    assert project(frame, (-1.0, 0.0, 0.0)) is None
+    crop = crop_around(frame, (2.0, 0.0, 0.0), (0.3, 0.15))
+    assert crop is not None and crop.shape[0] >= 16 and crop.shape[1] >= 16
+
+
+def test_is_clear_on_the_robots_map():
+    data = np.zeros((40, 40), np.int8)
+    data[20, 20] = 100  # one occupied cell at (1.025, 1.025)
+    grid = OccupancyGrid(data=data, resolution=0.05, origin=(0.0, 0.0))
+    assert not is_clear(grid, 1.0, 1.0, 0.3)
+    assert is_clear(grid, 1.5, 1.0, 0.3)
+    poses = [Pose2D(1.0, 1.0), Pose2D(1.6, 1.0)]
+    assert first_clear(grid, poses, 0) == poses[1]
+    assert first_clear(None, poses, 0) == poses[0]
