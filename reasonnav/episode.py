@@ -311,8 +311,9 @@ def run_episode(cfg: EpisodeConfig, on_progress: Callable[[str], None] | None = 
             state["next_pose"] = now + 1.0
             pose = robot.pose()
             trajectory.append((pose.x, pose.y))
+            truth = sim_robot.truth_pose()  # evaluation only (odometry drift); the agent never reads it
             log.write("pose", x=round(pose.x, 3), y=round(pose.y, 3), yaw=round(pose.yaw, 3), floor=robot.floor(),
-                      distance=round(robot.distance_travelled, 2))
+                      distance=round(robot.distance_travelled, 2), truth=[round(truth.x, 3), round(truth.y, 3)])
         if on_progress is not None and cfg.progress and now >= state["next_progress"]:
             state["next_progress"] = now + 5.0
             skill = bb.get(keys.SKILL) or "-"
@@ -353,6 +354,9 @@ def run_episode(cfg: EpisodeConfig, on_progress: Callable[[str], None] | None = 
         trajectory=trajectory,
         final_floor=robot.floor(),
     )
+    people_log = getattr(getattr(sim_robot, "people", None), "log", [])
+    log.write("sim_truth", people=[{k: e.get(k) for k in ("t", "npc", "kind", "goal", "knew", "true", "responded")}
+                                   for e in people_log])
     log.write("episode_end", success=success, duration=result.duration, distance=result.distance,
               decisions=result.decisions, vlm_calls=result.vlm_calls, failure_reason=result.failure_reason,
               wall_time=result.wall_time, goal_room=bb.get(keys.GOAL_ROOM), floor=robot.floor())

@@ -411,7 +411,12 @@ def classify_failure(log_path: Path, world: str, task: Task) -> list[str]:
     from reasonnav.sim.floorplan import load_floorplan
     from reasonnav.sim.layout import room_door_outside
 
+    from reasonnav.sim.directory import StaffDirectory
+
     plan = load_floorplan(world)
+    goal = task.goal
+    if not any(r.number == goal for f in plan.floors for r in f.rooms):
+        goal = StaffDirectory(plan).lookup(goal) or goal
     records = []
     with open(log_path, encoding="utf-8") as f:
         for line in f:
@@ -428,7 +433,7 @@ def classify_failure(log_path: Path, world: str, task: Task) -> list[str]:
         for r in fl.rooms:
             x, y, _ = room_door_outside(r, plan.wall_thickness)
             doors.append((fl.level, x, y, r.number))
-            if r.number == task.goal:
+            if r.number == goal:
                 goal_room = (fl.level, x, y)
         for s in fl.signs:
             signs.append((fl.level, s.pos[0], s.pos[1]))
@@ -437,44 +442,46 @@ def classify_failure(log_path: Path, world: str, task: Task) -> list[str]:
     target_known = False
     near_goal = False
     read_goal = False
+    positions: dict[str, list[float]] = {}
     for rec in records:
         kind = rec.get("kind", "")
+        if kind in ("decision", "skill_start") and rec.get("landmark") and rec.get("position"):
+            positions[rec["landmark"]] = rec["position"]
         if kind == "decision":
-            lm = rec.get("landmark") or {}
-            cat, pos = lm.get("category"), lm.get("position")
+            cat, pos = rec.get("category"), rec.get("position")
             if pos and cat == "door" and not any(math.dist(pos[:2], d[1:3]) < 1.5 for d in doors):
                 scores["incorrect detection"] += 1
             if pos and cat == "sign" and not any(math.dist(pos[:2], s[1:3]) < 1.0 for s in signs):
                 scores["incorrect detection"] += 1
-            text = json.dumps(rec.get("snapshot", rec.get("prompt_json", "")))
-            if _mentions_target(text, task.goal):
+            if _mentions_target(json.dumps(rec.get("snapshot", "")), goal):
                 target_known = True
-        elif kind == "label":
-            value, pos = rec.get("value"), rec.get("position")
+        elif kind == "attach" and "label" in rec:
+            value, pos = rec.get("label"), positions.get(rec.get("landmark", ""))
+            if str(value) == goal:
+                read_goal = True
             if pos and value not in (None, -1, -2, "-1", "-2"):
                 near = min(doors, key=lambda d: math.dist(pos[:2], d[1:3]), default=None)
                 if near is not None and str(value) != near[3] and math.dist(pos[:2], near[1:3]) < 2.0:
                     scores["incorrect detection"] += 1
-                if str(value) == task.goal:
-                    read_goal = True
-        elif kind == "dialogue":
-            if rec.get("truthful") is False:
-                scores["incorrect human info"] += 2
-            if _mentions_target(str(rec.get("note", "")), task.goal):
+        elif kind == "attach" and "note" in rec:
+            if _mentions_target(str(rec.get("note", "")), goal):
                 target_known = True
-        elif kind in ("skill", "navigation"):
-            reason = str(rec.get("reason", "")) + str(rec.get("status", ""))
+        elif kind == "sim_truth":
+            for e in rec.get("people", []):
+                if e.get("responded") and e.get("true") is False:
+                    scores["incorrect human info"] += 2
+        elif kind in ("skill", "leaf_failure", "recovery"):
+            reason = str(rec.get("reason", ""))
             if any(w in reason for w in ("no path", "stuck", "blocked")):
                 nav_failures += 1
         elif kind == "pose":
-            tp, ep = rec.get("truth"), rec.get("pose")
-            if tp and ep:
-                drift = max(drift, math.dist(tp[:2], ep[:2]))
-            if goal_room and ep and math.dist(ep[:2], goal_room[1:3]) < 3.0:
+            ep, tp = (rec.get("x"), rec.get("y")), rec.get("truth")
+            if tp and ep[0] is not None:
+                drift = max(drift, math.dist(tp[:2], ep))
+            if goal_room and ep[0] is not None and math.dist(ep, goal_room[1:3]) < 3.0:
                 near_goal = True
-        elif kind == "end" and rec.get("failure_reason"):
-            if "time" in str(rec["failure_reason"]):
-                scores["timeout"] += 1
+        elif kind == "episode_end" and "time" in str(rec.get("failure_reason", "")):
+            scores["timeout"] += 1
     if near_goal and not read_goal:
         scores["detection missed"] += 3
     if target_known:
@@ -647,8 +654,8 @@ def _trajectory_from_log(path: Path) -> list[tuple[float, float]]:
                     rec = json.loads(line)
                 except json.JSONDecodeError:
                     continue
-                if rec.get("kind") == "pose" and rec.get("pose"):
-                    pts.append((rec["pose"][0], rec["pose"][1]))
+                if rec.get("kind") == "pose" and rec.get("x") is not None:
+                    pts.append((rec["x"], rec["y"]))
     except OSError:
         return []
     return pts

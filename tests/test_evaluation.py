@@ -121,3 +121,29 @@ def test_vlm_only_ablations_need_a_vlm(tmp_path: Path) -> None:
 def test_task_defaults() -> None:
     t = Task(id="x", world="small", goal="101")
     assert t.time_limit == 900.0 and t.start is None
+
+
+def test_small_suite_end_to_end(tmp_path: Path) -> None:
+    # Two real episodes in the small pybullet world: one success, one that cannot succeed (no room 999),
+    # then the tables, the failure causes and the outputs.
+    from reasonnav.evaluation import write_outputs
+
+    suite_file = tmp_path / "s.yaml"
+    suite_file.write_text(
+        "name: s\ntasks:\n"
+        "  - {id: ok, world: small, goal: '104'}\n"
+        "  - {id: nope, world: small, goal: '999', time_limit: 40}\n"
+    )
+    out = tmp_path / "bench"
+    records = run_suite(load_suite(suite_file), ["full"], out_dir=out, progress=False)
+    by_id = {r.task: r for r in records}
+    assert by_id["ok"].success and by_id["ok"].shortest and by_id["ok"].shortest > 1.0
+    assert by_id["ok"].distance >= by_id["ok"].shortest * 0.8
+    assert not by_id["nope"].success and by_id["nope"].shortest is None
+    assert "timeout" in by_id["nope"].causes
+    (row,) = summarise(records)
+    assert row["success_rate"] == 50.0
+    paths = write_outputs(records, out, plots=True)
+    assert "Success Rate" in paths["markdown"].read_text()
+    assert paths["success_png"].exists()
+    assert (out / "full" / "ok" / "result.json").exists()
