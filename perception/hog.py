@@ -69,31 +69,51 @@ def nms(boxes: np.ndarray, scores: np.ndarray, iou: float = 0.4) -> list[int]:
 class HogPersonDetector:
     """Person detector on HOG features with OpenCV's default people SVM.
 
+    The defaults are tuned on rendered simulator people (``reasonnav.sim.world.person_parts``) in the
+    robot's 320x240 stream and its 960x720 full-resolution frame: the image is resized to 480 rows
+    (people at 3-5 m become taller than the SVM's 96 px person), padded by a fifth of its height (a
+    person at 2-3 m whose feet touch the frame edge, or who is too tall for a window with its margin, is
+    still found), windows with an SVM margin above -1 are grouped by OpenCV and a group is reported when
+    its margin exceeds 0.3 (below that, door frames fire). Measured recall and false positives are in
+    ``tests/test_hog.py``.
+
     Args:
-        hit_threshold: SVM margin a window must exceed (OpenCV's ``hitThreshold``).
-        win_stride: sliding-window step, pixels.
+        hit_threshold: SVM margin a window must exceed before OpenCV groups windows (``hitThreshold``);
+            below zero lets more windows vote for a group.
+        win_stride: sliding-window step, pixels (of the resized image).
         scale: pyramid scale step.
-        upscale: resize the image by this factor first (small frames: people become >= 128 px).
+        upscale: resize the image by this factor first; ignored when ``work_height`` is set.
+        work_height: resize the image to this many rows first (None: use ``upscale``).
+        pad: grow the image by this fraction of its height on every side (edge pixels repeated) before
+            detecting, so a person cut by the frame edge, or too tall for a 64x128 window with its margin
+            (a person fills 96 of its 128 rows), can still be found; boxes are clipped to the frame.
+        min_score: SVM margin a grouped detection must reach to be reported.
         score_scale: SVM margin that maps to confidence 0.73 (logistic squashing to [0, 1]).
         iou: non-maximum suppression overlap.
 
     Raises:
         DetectorUnavailable: the installed OpenCV has no HOG module.
+        ValueError: a parameter out of range.
     """
 
     labels: tuple[str, ...] = (PERSON_LABEL,)
 
-    def __init__(self, hit_threshold: float = 0.0, win_stride: int = 8, scale: float = 1.05, upscale: float = 1.0,
-                 score_scale: float = 1.0, iou: float = 0.4) -> None:
-        if upscale <= 0 or scale <= 1.0 or win_stride <= 0:
-            raise ValueError(f"HogPersonDetector: need upscale > 0, scale > 1, win_stride > 0 "
-                             f"(got {upscale}, {scale}, {win_stride})")
+    def __init__(self, hit_threshold: float = -1.0, win_stride: int = 8, scale: float = 1.05, upscale: float = 1.0,
+                 score_scale: float = 1.0, iou: float = 0.4, pad: float = 0.2, work_height: int | None = 480,
+                 min_score: float = 0.3) -> None:
+        bad_height = work_height is not None and work_height < 128
+        if upscale <= 0 or scale <= 1.0 or win_stride <= 0 or pad < 0 or bad_height:
+            raise ValueError(f"HogPersonDetector: need upscale > 0, scale > 1, win_stride > 0, pad >= 0, "
+                             f"work_height None or >= 128 (got {upscale}, {scale}, {win_stride}, {pad}, {work_height})")
         self._hog = _hog_class()()
         self._hog.setSVMDetector(_default_people_svm())
         self.hit_threshold = hit_threshold
         self.win_stride = win_stride
         self.scale = scale
         self.upscale = upscale
+        self.work_height = work_height
+        self.pad = pad
+        self.min_score = min_score
         self.score_scale = score_scale
         self.iou = iou
 
@@ -102,16 +122,27 @@ class HogPersonDetector:
         if rgb.ndim != 3 or rgb.shape[2] != 3:
             raise ValueError(f"HogPersonDetector: need an HxWx3 image, got shape {rgb.shape}")
         img = cv2.cvtColor(np.ascontiguousarray(rgb), cv2.COLOR_RGB2GRAY)
-        if self.upscale != 1.0:
-            img = cv2.resize(img, None, fx=self.upscale, fy=self.upscale, interpolation=cv2.INTER_LINEAR)
+        factor = self.upscale if self.work_height is None else self.work_height / img.shape[0]
+        if factor != 1.0:
+            img = cv2.resize(img, None, fx=factor, fy=factor,
+                             interpolation=cv2.INTER_LINEAR if factor > 1.0 else cv2.INTER_AREA)
+        pad = int(round(self.pad * img.shape[0]))
+        if pad > 0:
+            img = cv2.copyMakeBorder(img, pad, pad, pad, pad, cv2.BORDER_REPLICATE)
         rects, weights = self._hog.detectMultiScale(
             img, hitThreshold=self.hit_threshold, winStride=(self.win_stride, self.win_stride), padding=(8, 8),
             scale=self.scale,
         )
         if len(rects) == 0:
             return []
-        rects = np.asarray(rects, dtype=float).reshape(-1, 4) / self.upscale
+        rects = np.asarray(rects, dtype=float).reshape(-1, 4)
+        rects[:, :2] -= pad
+        rects /= factor
         scores = np.asarray(weights, dtype=float).reshape(-1)
+        keep = scores >= self.min_score
+        rects, scores = rects[keep], scores[keep]
+        if len(scores) == 0:
+            return []
         boxes = np.stack([rects[:, 0], rects[:, 1], rects[:, 0] + rects[:, 2], rects[:, 1] + rects[:, 3]], axis=1)
         h, w = rgb.shape[:2]
         boxes[:, [0, 2]] = boxes[:, [0, 2]].clip(0, w)

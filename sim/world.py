@@ -18,9 +18,12 @@ DIRECT client (no window). Geometry:
   label ``room label``).
 * Signs and posters are textured quads at their pose, on a thin dark backing; mounted on a bracket when
   a wall lies within 0.4 m behind them, otherwise on a pole (the pole has a collision shape).
-* People are a clothes-coloured cylinder (white doctors, green nurses, blue patients) with a head
-  sphere, 1.7 m tall, label ``person``; :meth:`SimWorld.update` moves or hides them as
-  :class:`reasonnav.sim.npc.People` says.
+* People are one body each (label ``person``, one segmentation id): a 1.7 m human silhouette of up to 16
+  primitives (:func:`person_parts`: legs in dark trousers, shoes, torso, arms, hands, neck, head, hair;
+  a doctor's white coat, a nurse's green scrubs, a patient's blue gown) that OpenCV's HOG people detector
+  finds, on a plain collision cylinder (radius ``NPC_RADIUS``) for lidar and contact;
+  :meth:`SimWorld.update` moves or hides them as :class:`reasonnav.sim.npc.People` says
+  (:meth:`SimWorld.place_npc` stages one by hand).
 * Elevators: on every served floor a steel frame and two sliding door panels in the door gap (label
   ``elevator``; the panels part by the car's ``door_open_fraction`` when the car is at that floor)
   and a call-button panel (label ``button panel``) right of the door, seen from the corridor.
@@ -69,13 +72,28 @@ STEEL_RGBA = (0.62, 0.65, 0.68, 1.0)
 ELEVATOR_DOOR_RGBA = (0.75, 0.78, 0.80, 1.0)
 BACKING_RGBA = (0.20, 0.20, 0.22, 1.0)
 SKIN_RGBA = (0.88, 0.70, 0.58, 1.0)
+HAIR_RGBA = (0.16, 0.11, 0.08, 1.0)
+SHOE_RGBA = (0.10, 0.09, 0.09, 1.0)
 CLOTHES_RGBA = {
-    "doctor": (0.95, 0.95, 0.95, 1.0),
-    "nurse": (0.25, 0.65, 0.50, 1.0),
-    "patient": (0.45, 0.65, 0.90, 1.0),
+    "doctor": (0.96, 0.96, 0.96, 1.0),
+    "nurse": (0.22, 0.58, 0.52, 1.0),
+    "patient": (0.50, 0.66, 0.90, 1.0),
 }
+"""Top colour by role: a doctor's white coat, a nurse's green scrubs, a patient's blue gown."""
+TROUSERS_RGBA = {
+    "doctor": (0.16, 0.18, 0.26, 1.0),
+    "nurse": (0.12, 0.36, 0.34, 1.0),
+    "patient": (0.22, 0.27, 0.42, 1.0),
+}
+"""Trousers by role: dark, so legs stand out from the floor and walls."""
+SHIRT_RGBA = (0.20, 0.30, 0.50, 1.0)
+"""The doctor's shirt, seen in the opening of the coat."""
 NPC_RADIUS = 0.22
+"""Metres: the person's collision cylinder (lidar and robot collision)."""
 NPC_HEIGHT = 1.7
+"""Metres: top of the head above the floor."""
+MAX_VISUAL_SHAPES = 16
+"""pybullet's limit on shapes in one visual shape array (more crash ``createMultiBody``)."""
 
 LABEL_DOOR = "door"
 LABEL_ROOM_LABEL = "room label"
@@ -245,6 +263,92 @@ def _horizontal_obj(rects: Sequence[Rect], z: float, up: bool) -> str:
         a = 4 * k
         lines += [f"f {a + 1}/1/1 {a + 2}/2/1 {a + 3}/3/1", f"f {a + 1}/1/1 {a + 3}/3/1 {a + 4}/4/1"]
     return "\n".join(lines) + "\n"
+
+
+@dataclass(frozen=True)
+class BodyPart:
+    """One visual primitive of a person, in the person's frame (x forward, y left, z up from the floor).
+
+    Attributes:
+        shape: ``"box"``, ``"sphere"``, ``"cylinder"`` or ``"capsule"``.
+        size: box half extents (x, y, z); sphere (radius,); cylinder and capsule (radius, length), metres.
+        pos: centre, metres.
+        rgba: colour.
+        roll: rotation about the x axis, radians (tilts a limb sideways).
+        pitch: then about the y axis, radians (swings a limb forward or back).
+    """
+
+    shape: str
+    size: tuple[float, ...]
+    pos: tuple[float, float, float]
+    rgba: tuple[float, float, float, float]
+    roll: float = 0.0
+    pitch: float = 0.0
+
+
+def person_parts(role: str) -> list[BodyPart]:
+    """The visual primitives of a 1.7 m standing person facing +x, dressed for ``role``.
+
+    Legs slightly apart in dark trousers, shoes, a torso (a doctor's knee-length white coat open over a
+    blue shirt, a nurse's scrubs top, a patient's knee-length gown), arms hanging at the sides a little
+    away from the body, hands, neck, head with dark hair. Proportions: hips 0.88 m, shoulders 1.42 m,
+    shoulder width 0.44 m, head 0.21 m.
+
+    Args:
+        role: ``doctor``, ``nurse`` or ``patient`` (anything else gets grey clothes).
+
+    Returns:
+        The parts, each in the person's frame with the feet on z = 0.
+    """
+    top = CLOTHES_RGBA.get(role, (0.6, 0.6, 0.6, 1.0))
+    legs = TROUSERS_RGBA.get(role, (0.25, 0.25, 0.28, 1.0))
+    hip, shoulder = 0.88, 1.42
+    leg_len, leg_r, leg_y, splay, stride = hip - 0.06, 0.072, 0.095, math.radians(3.0), math.radians(10.0)
+    arm_len, arm_r, arm_y, arm_out, swing = 0.50, 0.045, 0.235, math.radians(8.0), math.radians(6.0)
+    parts: list[BodyPart] = []
+    for side in (1.0, -1.0):
+        # Legs: tops at the hips, feet a little apart sideways (splay) and one ahead of the other (a relaxed
+        # stance: the legs make an inverted V seen from the side too).
+        step = side * stride
+        down = np.array([math.sin(step) * math.cos(splay), side * math.sin(splay), -math.cos(step) * math.cos(splay)])
+        top_pt = np.array([0.0, side * leg_y, hip - 0.02])
+        c = top_pt + down * leg_len / 2
+        foot = top_pt + down * leg_len
+        parts.append(BodyPart("cylinder", (leg_r, leg_len), (float(c[0]), float(c[1]), float(c[2])), legs,
+                              side * splay, -step))
+        parts.append(BodyPart("box", (0.13, 0.055, 0.035), (float(foot[0]) + 0.04, float(foot[1]), 0.035), SHOE_RGBA))
+        # Arms: from the shoulder down and slightly outwards, swung opposite to the legs; a hand at the end.
+        swing_s = -side * swing
+        down = np.array([math.sin(swing_s) * math.cos(arm_out), side * math.sin(arm_out),
+                         -math.cos(swing_s) * math.cos(arm_out)])
+        top_pt = np.array([0.0, side * arm_y, shoulder - 0.04])
+        c = top_pt + down * arm_len / 2
+        hand = top_pt + down * (arm_len + arm_r + 0.03)
+        parts.append(BodyPart("capsule", (arm_r, arm_len), (float(c[0]), float(c[1]), float(c[2])), top,
+                              side * arm_out, -swing_s))
+        parts.append(BodyPart("sphere", (0.048,), (float(hand[0]), float(hand[1]), float(hand[2])), SKIN_RGBA))
+    # Pelvis in trouser colour, torso from the hips to the shoulders, rounded shoulders.
+    parts.append(BodyPart("box", (0.10, 0.17, 0.07), (0.0, 0.0, hip - 0.03), legs))
+    if role == "doctor":
+        # Knee-length coat with the blue shirt showing down its open front.
+        zc0 = 0.52
+        parts.append(BodyPart("box", (0.12, 0.20, (shoulder - zc0) / 2), (0.0, 0.0, (shoulder + zc0) / 2), top))
+        parts.append(BodyPart("box", (0.005, 0.045, 0.22), (0.122, 0.0, shoulder - 0.24), SHIRT_RGBA))
+    elif role == "patient":
+        zg = 0.50
+        parts.append(BodyPart("box", (0.12, 0.20, (shoulder - zg) / 2), (0.0, 0.0, (shoulder + zg) / 2), top))
+    else:
+        zs = hip - 0.10
+        parts.append(BodyPart("box", (0.115, 0.195, (shoulder - zs) / 2), (0.0, 0.0, (shoulder + zs) / 2), top))
+    for side in (1.0, -1.0):
+        parts.append(BodyPart("sphere", (0.07,), (0.0, side * 0.19, shoulder - 0.05), top))
+    # Neck, head, hair (a sphere set back and up: the face stays skin-coloured).
+    head_r = 0.105
+    parts.append(BodyPart("cylinder", (0.05, 0.14), (0.0, 0.0, shoulder + 0.05), SKIN_RGBA))
+    parts.append(BodyPart("sphere", (head_r,), (0.0, 0.0, NPC_HEIGHT - head_r), SKIN_RGBA))
+    parts.append(BodyPart("sphere", (head_r + 0.006,), (-0.03, 0.0, NPC_HEIGHT - head_r + 0.02), HAIR_RGBA))
+    assert len(parts) <= MAX_VISUAL_SHAPES
+    return parts
 
 
 def _quat_yaw(yaw: float) -> tuple[float, float, float, float]:
@@ -671,14 +775,18 @@ class SimWorld:
                             poster.height, poster.facing, LABEL_POSTER, poster, level)
 
     def _build_npc(self, npc: Npc, level: int) -> None:
-        body_h = NPC_HEIGHT - 0.26
+        # One body (one segmentation id, one 'person' registry entry) with a visual shape array for the
+        # silhouette and a plain cylinder for collision (lidar, robot contact).
+        parts = person_parts(npc.role)
+        kinds = {"box": p.GEOM_BOX, "sphere": p.GEOM_SPHERE, "cylinder": p.GEOM_CYLINDER, "capsule": p.GEOM_CAPSULE}
         vis = p.createVisualShapeArray(
-            shapeTypes=[p.GEOM_CYLINDER, p.GEOM_SPHERE, p.GEOM_BOX],
-            radii=[NPC_RADIUS, 0.12, 0.0], lengths=[body_h, 0.0, 0.0],
-            halfExtents=[[0, 0, 0], [0, 0, 0], [0.03, 0.05, 0.02]],
-            visualFramePositions=[[0, 0, body_h / 2], [0, 0, NPC_HEIGHT - 0.12], [0.11, 0, NPC_HEIGHT - 0.14]],
-            rgbaColors=[list(CLOTHES_RGBA.get(npc.role, (0.6, 0.6, 0.6, 1.0))), list(SKIN_RGBA),
-                        [0.2, 0.1, 0.1, 1.0]],
+            shapeTypes=[kinds[q.shape] for q in parts],
+            radii=[q.size[0] if q.shape != "box" else 0.0 for q in parts],
+            lengths=[q.size[1] if q.shape in ("cylinder", "capsule") else 0.0 for q in parts],
+            halfExtents=[list(q.size) if q.shape == "box" else [0.0, 0.0, 0.0] for q in parts],
+            visualFramePositions=[list(q.pos) for q in parts],
+            visualFrameOrientations=[list(p.getQuaternionFromEuler([q.roll, q.pitch, 0.0])) for q in parts],
+            rgbaColors=[list(q.rgba) for q in parts],
             physicsClientId=self.client)
         col = p.createCollisionShape(p.GEOM_CYLINDER, radius=NPC_RADIUS, height=NPC_HEIGHT,
                                      collisionFramePosition=[0, 0, NPC_HEIGHT / 2], physicsClientId=self.client)
@@ -705,6 +813,29 @@ class SimWorld:
         self._body_level[body] = level
         z = self._z[level] if present else HIDDEN_Z
         self._move(body, (x, y, z), _quat_yaw(yaw))
+
+    def place_npc(self, nid: str, x: float, y: float, yaw: float, present: bool = True,
+                  level: int | None = None) -> None:
+        """Put NPC ``nid``'s body at (x, y) facing ``yaw`` (or hide it), e.g. to stage a scene.
+
+        An attached ``People`` model overrides this pose on the next :meth:`update`.
+
+        Args:
+            nid: NPC id.
+            x: metres (map frame).
+            y: metres.
+            yaw: facing, radians CCW from East.
+            present: False hides the body (parked under the building).
+            level: floor; None keeps its current floor.
+
+        Raises:
+            WorldError: no such NPC or floor.
+        """
+        if nid not in self.npc_bodies:
+            raise WorldError(f"no NPC {nid!r} in world {self.plan.name!r} (NPCs: {sorted(self.npc_bodies)})")
+        lvl = self._npc_level[nid] if level is None else level
+        self.floor_z(lvl)
+        self._place_npc(nid, lvl, float(x), float(y), float(yaw), bool(present))
 
     def npc_present(self, nid: str) -> bool:
         """Whether NPC ``nid`` is in the scene (not walked away)."""
@@ -752,6 +883,8 @@ __all__ = [
     "SimWorld",
     "WorldError",
     "ElevatorDoor",
+    "BodyPart",
+    "person_parts",
     "free_rects",
     "wall_rects",
 ]
