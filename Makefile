@@ -8,7 +8,7 @@ PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.reasonnav-installed
-DEBS   := espeak-ng libespeak-ng1 graphviz
+DEBS   := espeak-ng libespeak-ng1 graphviz alsa-utils
 
 # ROS 2 never leaves this machine in tests and demos: loopback discovery, a private domain.
 export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST

@@ -4,6 +4,11 @@
 stream, the backend and the behaviour tree, ticks the tree until the goal's label is read or the
 time limit passes (robot clock), and writes the JSONL log (appended and flushed as things happen),
 a map PNG per decision and a final map with the path and numbered landmarks.
+
+:func:`build_agent` is the robot-agnostic part (blackboard, memory bank, backend and fallback,
+perception stream, tree, runner): ``run_episode`` and the ROS node (``reasonnav.ros.agent_node``)
+both build their agent with it, so the tree, the blackboard and the recoveries are the same on
+the simulator and on a robot.
 """
 
 from __future__ import annotations
@@ -14,14 +19,21 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import py_trees
+from py_trees.common import Status
 
 from reasonnav.behaviors import keys
 from reasonnav.behaviors.update_goal import floor_of_room
 from reasonnav.eplog import EpisodeLog
 from reasonnav.trees.config import ABLATIONS, TreeConfig
+
+if TYPE_CHECKING:
+    from reasonnav.behaviors.episode_guard import EpisodeGuard
+    from reasonnav.perception.landmarks import MemoryBank
+    from reasonnav.perception.stream import PerceptionStream
+    from reasonnav.trees.runner import TreeRunner
 
 
 class GoalError(ValueError):
@@ -111,6 +123,8 @@ class EpisodeConfig:
             raise EpisodeConfigError(f"speech must be 'text' or 'audio', got {self.speech!r}")
         if not (isinstance(self.time_limit, int | float) and math.isfinite(self.time_limit) and self.time_limit > 0):
             raise EpisodeConfigError(f"time_limit must be a number of seconds > 0, got {self.time_limit!r}")
+        if self.decision_latency is not None and not self.decision_latency >= 0:
+            raise EpisodeConfigError(f"decision_latency must be >= 0 s or None, got {self.decision_latency!r}")
         if not (self.tick > 0 and self.tick <= 1.0):
             raise EpisodeConfigError(f"tick must be in (0, 1] s, got {self.tick!r}")
         parse_goal(self.goal)  # raises GoalError early
@@ -203,6 +217,159 @@ class AudioChannelRobot:
         return str(self._future.result())
 
 
+@dataclass
+class Agent:
+    """The ReasonNav agent built against one robot, ready to tick (see :func:`build_agent`).
+
+    Attributes:
+        root: the behaviour tree (``reasonnav.trees.root.create_root``).
+        runner: the :class:`~reasonnav.trees.runner.TreeRunner` ticking ``root`` against the robot.
+        bank: the landmark memory bank the perception stream fills.
+        guard: the tree's ``EpisodeGuard`` (its ``reason`` says why the episode ended).
+        blackboard: a client with write access to every key of ``reasonnav.behaviors.keys``.
+        stream: the perception stream (detector -> tracker -> bank).
+        backend: the decision backend.
+        fallback: the closest-landmark backend used when ``backend`` fails (None when it is ``closest``).
+        config: the tree configuration.
+        log: the episode log the runner and the leaves write to.
+        trajectory: (x, y) map-frame positions, metres; shared with the runner, appended by the caller.
+        goal: the task (room number or name), None to ask a person.
+        goal_room: the goal's room number when known.
+    """
+
+    root: py_trees.behaviour.Behaviour
+    runner: TreeRunner
+    bank: MemoryBank
+    guard: EpisodeGuard
+    blackboard: py_trees.blackboard.Client
+    stream: PerceptionStream
+    backend: Any
+    fallback: Any
+    config: TreeConfig
+    log: EpisodeLog
+    trajectory: list[tuple[float, float]]
+    goal: str | None
+    goal_room: str | None
+
+    def run(self, max_time: float, until: Callable[[], bool] | None = None,
+            on_step: Callable[[TreeRunner], None] | None = None) -> tuple[Status, str]:
+        """Tick until the tree completes, ``until()`` holds or ``max_time`` robot seconds passed; then stop it.
+
+        An exception from the tree (a bug, a backend crash) ends the run: it is logged as an ``error``
+        record and returned as the failure, and the tree is stopped either way (goals cancelled).
+
+        Returns:
+            (the root's last status, "" or ``"error: <type>: <message>"``).
+        """
+        failure = ""
+        status = Status.RUNNING
+        try:
+            status = self.runner.run(max_time=max_time, until=until, on_step=on_step)
+        except Exception as exc:  # a bug or a backend crash ends this episode cleanly, with the cause logged
+            failure = f"error: {type(exc).__name__}: {exc}"
+            self.log.write("error", error=failure)
+        finally:
+            self.runner.shutdown()
+        return status, failure
+
+    def succeeded(self, status: Status) -> bool:
+        """Whether ``status`` (from :meth:`run`) is a success: the tree succeeded and the goal was read."""
+        return status == Status.SUCCESS and bool(self.blackboard.get(keys.GOAL_REACHED))
+
+
+def make_backends(name: str, config: dict[str, Any] | None = None) -> tuple[Any, Any]:
+    """The decision backend ``name`` and its fallback (``closest``; None when ``name`` is ``closest``).
+
+    Raises:
+        ValueError: an unknown backend name or bad backend settings (from ``reasonnav.vlm.factory``).
+    """
+    from reasonnav.vlm.factory import make_backend
+
+    backend = make_backend(name, **dict(config or {}))
+    return backend, (make_backend("closest") if name != "closest" else None)
+
+
+def build_agent(
+    robot: Any,
+    *,
+    detector: Any,
+    log: EpisodeLog,
+    goal: str | None = None,
+    goal_room: str | None = None,
+    goal_floor: int | None = None,
+    backend_name: str = "offline",
+    backend_config: dict[str, Any] | None = None,
+    backends: tuple[Any, Any] | None = None,
+    ablation: str = "full",
+    time_limit: float = 900.0,
+    decision_latency: float | None = 2.0,
+    tick: float = 0.1,
+    client_name: str = "agent",
+) -> Agent:
+    """Build the ReasonNav agent against any Robot (the simulator's, the ROS bridge's).
+
+    Clears the (global) blackboard and sets the task keys, builds the memory bank (hiding the
+    ablation's categories), the backend and its fallback, the perception stream, the tree and the
+    runner (whose ``setup`` hands the robot and these objects to every leaf). Nothing is ticked.
+
+    Args:
+        robot: a :class:`reasonnav.robot.Robot`.
+        detector: the object detector the perception stream runs on camera frames.
+        log: the episode log.
+        goal: the task, as :func:`parse_goal` gives it; None asks a person first.
+        goal_room: the goal's room number when known (a parsed room, or a directory look-up).
+        goal_floor: the goal's floor; None takes it from the room number.
+        backend_name: decision backend (``offline``, ``openai``, ``closest``, ``random``), when
+            ``backends`` is None.
+        backend_config: keyword arguments for that backend.
+        backends: (backend, fallback) already made (:func:`make_backends`); overrides ``backend_name``.
+        ablation: one of :data:`reasonnav.trees.config.ABLATIONS`.
+        time_limit: robot seconds.
+        decision_latency: modelled robot seconds per backend call (None: the measured latency);
+            2.0 is :class:`~reasonnav.trees.config.TreeConfig`'s default.
+        tick: robot seconds per tree tick.
+        client_name: name of the blackboard client (shows in blackboard activity logs).
+
+    Returns:
+        The agent.
+
+    Raises:
+        TreeConfigError: an unknown ablation or an out-of-range limit.
+        ValueError: an unknown backend or bad backend settings.
+    """
+    from reasonnav.behaviors.episode_guard import EpisodeGuard
+    from reasonnav.perception.landmarks import MemoryBank
+    from reasonnav.perception.stream import PerceptionStream
+    from reasonnav.trees.root import create_root
+    from reasonnav.trees.runner import TreeRunner
+
+    tree_cfg = TreeConfig(ablation=ablation, goal=goal, time_limit=time_limit, decision_latency=decision_latency)
+    backend, fallback = backends if backends is not None else make_backends(backend_name, backend_config)
+    bank = MemoryBank()
+    bank.hidden_categories = tree_cfg.hidden_categories
+    stream = PerceptionStream(detector, bank, floor_fn=robot.floor)
+
+    py_trees.blackboard.Blackboard.clear()
+    bb = py_trees.blackboard.Client(name=client_name, namespace=keys.NAMESPACE)
+    for k in keys.ALL_KEYS:
+        bb.register_key(key=k, access=py_trees.common.Access.WRITE)
+    bb.set(keys.GOAL, goal)
+    bb.set(keys.GOAL_ROOM, goal_room)
+    bb.set(keys.GOAL_REACHED, False)
+    bb.set(keys.FLOOR, robot.floor())
+    bb.set(keys.TARGET_FLOOR, goal_floor if goal_floor is not None else floor_of_room(goal_room))
+    bb.set(keys.DECISIONS, 0)
+    bb.set(keys.SKILL, "")
+
+    root = create_root(tree_cfg)
+    trajectory: list[tuple[float, float]] = []
+    runner = TreeRunner(root, robot, tick=tick, log=log, bank=bank, backend=backend, fallback=fallback,
+                        stream=stream, config=tree_cfg, trajectory=trajectory)
+    guard = next(n for n in root.iterate() if isinstance(n, EpisodeGuard))
+    return Agent(root=root, runner=runner, bank=bank, guard=guard, blackboard=bb, stream=stream, backend=backend,
+                 fallback=fallback, config=tree_cfg, log=log, trajectory=trajectory, goal=goal, goal_room=goal_room)
+
+
 def _start_of(cfg: EpisodeConfig, plan: Any) -> Any:
     from reasonnav.sim.floorplan import Start
 
@@ -239,21 +406,16 @@ def run_episode(cfg: EpisodeConfig, on_progress: Callable[[str], None] | None = 
     Raises:
         GoalError, EpisodeConfigError, FloorPlanError, ValueError: bad input, before anything runs.
     """
-    from reasonnav.perception.landmarks import MemoryBank
     from reasonnav.perception.sim_detector import SimDetector, SimDetectorConfig
-    from reasonnav.perception.stream import PerceptionStream
     from reasonnav.sim.directory import StaffDirectory
     from reasonnav.sim.floorplan import load_floorplan
     from reasonnav.sim.robot import SimConfig, SimRobot
-    from reasonnav.trees.root import create_root
-    from reasonnav.trees.runner import TreeRunner
-    from reasonnav.vlm.factory import make_backend
 
     goal, goal_room = parse_goal(cfg.goal)
     plan = load_floorplan(cfg.world)
     start = _start_of(cfg, plan)
-    backend = make_backend(cfg.effective_backend, **cfg.backend_config)
-    fallback = make_backend("closest") if cfg.effective_backend != "closest" else None
+    backends = make_backends(cfg.effective_backend, cfg.backend_config)
+    backend = backends[0]
 
     wall0 = time.perf_counter()
     cfg.out_dir.mkdir(parents=True, exist_ok=True)
@@ -265,13 +427,8 @@ def run_episode(cfg: EpisodeConfig, on_progress: Callable[[str], None] | None = 
     sim_robot = SimRobot(plan, SimConfig(), seed=cfg.seed, start=start, task_goal=cfg.task_goal)
     robot: Any = sim_robot if dialogue is None else AudioChannelRobot(sim_robot, dialogue)
     log = EpisodeLog(cfg.out_dir / "episode.jsonl", clock=robot.clock)
-    tree_cfg = TreeConfig(ablation=cfg.ablation, goal=goal, time_limit=cfg.time_limit,
-                          decision_latency=cfg.decision_latency)
-    bank = MemoryBank()
-    bank.hidden_categories = tree_cfg.hidden_categories
     det_cfg = SimDetectorConfig.ideal() if cfg.detector == "ideal" else SimDetectorConfig.default()
     detector = SimDetector(sim_robot.world.labels, det_cfg, seed=cfg.seed)
-    stream = PerceptionStream(detector, bank, floor_fn=robot.floor)
 
     log.write("episode_start", world=plan.name, goal=goal, goal_room=goal_room, start=robot.pose(),
               floor=robot.floor(), backend=getattr(backend, "name", cfg.effective_backend), ablation=cfg.ablation,
@@ -285,23 +442,10 @@ def run_episode(cfg: EpisodeConfig, on_progress: Callable[[str], None] | None = 
         robot.spin_once(directory.latency)
         log.write("directory", name=goal, room=goal_room, latency=directory.latency)
 
-    py_trees.blackboard.Blackboard.clear()
-    bb = py_trees.blackboard.Client(name="episode", namespace=keys.NAMESPACE)
-    for k in keys.ALL_KEYS:
-        bb.register_key(key=k, access=py_trees.common.Access.WRITE)
-    bb.set(keys.GOAL, goal)
-    bb.set(keys.GOAL_ROOM, goal_room)
-    bb.set(keys.GOAL_REACHED, False)
-    bb.set(keys.FLOOR, robot.floor())
-    bb.set(keys.TARGET_FLOOR, cfg.goal_floor if cfg.goal_floor is not None else floor_of_room(goal_room))
-    bb.set(keys.DECISIONS, 0)
-    bb.set(keys.SKILL, "")
-
-    root = create_root(tree_cfg)
-    trajectory: list[tuple[float, float]] = []
-    runner = TreeRunner(root, robot, tick=cfg.tick, log=log, bank=bank, backend=backend, fallback=fallback,
-                        stream=stream, config=tree_cfg, trajectory=trajectory)
-    guard = next(n for n in root.iterate() if type(n).__name__ == "EpisodeGuard")
+    agent = build_agent(robot, detector=detector, log=log, goal=goal, goal_room=goal_room, goal_floor=cfg.goal_floor,
+                        backends=backends, ablation=cfg.ablation, time_limit=cfg.time_limit,
+                        decision_latency=cfg.decision_latency, tick=cfg.tick, client_name="episode")
+    bb, bank, trajectory = agent.blackboard, agent.bank, agent.trajectory
     t0 = robot.clock()
     state = {"next_pose": t0, "next_progress": t0}
 
@@ -321,19 +465,11 @@ def run_episode(cfg: EpisodeConfig, on_progress: Callable[[str], None] | None = 
             on_progress(f"t={now - t0:6.1f} s  d={robot.distance_travelled:6.1f} m  floor {robot.floor()}  "
                         f"skill {skill:9s} landmark {lm or '-'}  decisions {bb.get(keys.DECISIONS)}")
 
-    failure = ""
-    status = py_trees.common.Status.RUNNING
-    try:
-        # The guard ends the episode at the limit; the margin only stops a stuck loop.
-        status = runner.run(max_time=cfg.time_limit + 30.0, on_step=on_step)
-    except Exception as exc:  # a bug or a backend crash ends this episode cleanly, with the cause logged
-        failure = f"error: {type(exc).__name__}: {exc}"
-        log.write("error", error=failure)
-    finally:
-        runner.shutdown()
-    success = status == py_trees.common.Status.SUCCESS and bool(bb.get(keys.GOAL_REACHED))
+    # The guard ends the episode at the limit; the margin only stops a stuck loop.
+    status, failure = agent.run(max_time=cfg.time_limit + 30.0, on_step=on_step)
+    success = agent.succeeded(status)
     if not success and not failure:
-        failure = guard.reason or ("no task" if bb.get(keys.GOAL_ROOM) is None and goal is None else "timeout")
+        failure = agent.guard.reason or ("no task" if bb.get(keys.GOAL_ROOM) is None and goal is None else "timeout")
     duration = robot.clock() - t0
     wall = time.perf_counter() - wall0
     tokens, cost = _backend_stats(log)
@@ -343,7 +479,7 @@ def run_episode(cfg: EpisodeConfig, on_progress: Callable[[str], None] | None = 
         duration=round(duration, 3),
         distance=round(robot.distance_travelled, 3),
         decisions=int(bb.get(keys.DECISIONS) or 0),
-        vlm_calls=runner.calls.completed,
+        vlm_calls=agent.runner.calls.completed,
         tokens=tokens,
         cost=cost,
         failure_reason="" if success else failure,

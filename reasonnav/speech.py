@@ -9,25 +9,29 @@
 * :class:`AudioDialogue` is the ``--speech audio`` mode of the simulator: a person's answer text is
   synthesized, resampled to 16 kHz mono and recognized, so the robot hears what a microphone would
   give it, recognition errors included.
+* :class:`LocalSpeech` (:func:`create_local_speech`) is the ROS robot's ``speech_mode=local``: the
+  Robot protocol's ``say`` / ``speaking`` / ``listen`` / ``heard`` through the robot's own
+  loudspeaker (``aplay``) and microphone (``arecord``), recognized by Vosk as the audio arrives.
 
-System packages: ``apt-get install espeak-ng libespeak-ng1`` for synthesis. Vosk models are not on
-PyPI: download one from https://alphacephei.com/vosk/models (e.g. ``vosk-model-small-en-us-0.15``),
-unpack it and point ``REASONNAV_VOSK_MODEL`` at the folder.
+System packages: ``apt-get install espeak-ng libespeak-ng1`` for synthesis, ``alsa-utils`` for
+``aplay`` / ``arecord`` on a robot. Vosk models are not on PyPI: download one from
+https://alphacephei.com/vosk/models (e.g. ``vosk-model-small-en-us-0.15``), unpack it and point
+``REASONNAV_VOSK_MODEL`` at the folder.
 """
 
 from __future__ import annotations
 
-import contextlib
 import ctypes
 import ctypes.util
-import io
 import json
+import math
 import os
 import queue
 import shutil
 import subprocess
 import tempfile
 import threading
+import time
 import wave
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -45,8 +49,11 @@ ESPEAK_LIBRARIES = ("libespeak-ng.so.1", "libespeak-ng.so", "espeak-ng", "libesp
 """Shared-library names the pyttsx3 espeak driver can use."""
 DEFAULT_RATE = 175
 """Words per minute for synthesis."""
+MIC_DEVICE_ENV = "REASONNAV_MIC_DEVICE"
+"""Environment variable naming the ALSA capture device for :class:`LocalSpeech` (``arecord -D``)."""
 
 _INSTALL_ESPEAK = "install it with `apt-get install espeak-ng libespeak-ng1` (Debian/Ubuntu)"
+_INSTALL_ALSA = "install it with `apt-get install alsa-utils` (Debian/Ubuntu)"
 _GET_VOSK = (
     "Download a model from https://alphacephei.com/vosk/models (for English, e.g. vosk-model-small-en-us-0.15), "
     f"unzip it, and point the {VOSK_MODEL_ENV} environment variable (or the model_dir argument / "
@@ -233,7 +240,11 @@ class _TtsWorker:
             # One empty loop first puts the engine in its steady, idle state.
             engine.runAndWait()
             from pyttsx3.drivers import _espeak
+            from pyttsx3.drivers import espeak as espeak_driver
 
+            # The driver prints "Audio saved to ..." for every file. Silence its module's print only:
+            # redirecting sys.stdout would swallow every other thread's output while synthesizing.
+            espeak_driver.print = lambda *args, **kwargs: None  # type: ignore[attr-defined]
             sync = _espeak.Synchronize
             sync()
         except BaseException as exc:  # noqa: BLE001 - reported to the caller as SpeechUnavailable
@@ -244,18 +255,16 @@ class _TtsWorker:
         while True:
             job = self._jobs.get()
             try:
-                # pyttsx3 prints "Audio saved to ..." for every file; keep the console clean.
-                with contextlib.redirect_stdout(io.StringIO()):
-                    engine.setProperty("rate", job.rate)
-                    engine.setProperty("volume", job.volume)
-                    if job.voice is not None:
-                        engine.setProperty("voice", job.voice)
-                    # espeak-ng queues parameter changes on its own thread, and pyttsx3's runAndWait
-                    # cancels whatever is still queued there: let them land first.
-                    sync()
-                    engine.save_to_file(job.text, str(job.path))
-                    engine.runAndWait()
-                    sync()  # espeak-ng is idle again before the next job
+                engine.setProperty("rate", job.rate)
+                engine.setProperty("volume", job.volume)
+                if job.voice is not None:
+                    engine.setProperty("voice", job.voice)
+                # espeak-ng queues parameter changes on its own thread, and pyttsx3's runAndWait
+                # cancels whatever is still queued there: let them land first.
+                sync()
+                engine.save_to_file(job.text, str(job.path))
+                engine.runAndWait()
+                sync()  # espeak-ng is idle again before the next job
                 if not job.path.is_file():
                     raise SpeechUnavailable(f"pyttsx3 wrote no audio file for {job.text!r}")
             except BaseException as exc:  # noqa: BLE001 - handed back to the waiting caller
@@ -514,11 +523,51 @@ class VoskRecognizer:
         else:
             raise SpeechError(f"audio must be a WAV path, PCM bytes or a sample array, got {type(audio).__name__}")
         pcm = to_pcm16(resample(x, rate, self.sample_rate))
-        rec = self._vosk.KaldiRecognizer(self._model, float(self.sample_rate))
+        stream = self.stream()
         chunk = 8000  # bytes: 0.25 s at 16 kHz
         for i in range(0, len(pcm), chunk):
-            rec.AcceptWaveform(pcm[i : i + chunk])
-        return str(json.loads(rec.FinalResult()).get("text", "")).strip()
+            stream.accept(pcm[i : i + chunk])
+        return stream.finish()
+
+    def stream(self) -> VoskStream:
+        """A fresh incremental recognizer fed 16-bit mono PCM at :attr:`sample_rate` Hz."""
+        return VoskStream(self._vosk.KaldiRecognizer(self._model, float(self.sample_rate)))
+
+
+class VoskStream:
+    """Incremental recognition: feed PCM as it is captured, read the words so far.
+
+    Args:
+        recognizer: a ``vosk.KaldiRecognizer``.
+    """
+
+    def __init__(self, recognizer: object) -> None:
+        self._rec = recognizer
+        self.segments: list[str] = []
+
+    def accept(self, pcm: bytes) -> None:
+        """Feed 16-bit little-endian mono PCM bytes; a finished utterance segment is kept in :attr:`segments`."""
+        if self._rec.AcceptWaveform(bytes(pcm)):  # type: ignore[attr-defined]
+            self._keep(self._rec.Result(), "text")  # type: ignore[attr-defined]
+
+    def partial(self) -> str:
+        """The words of the segment still being spoken ("" between segments)."""
+        return str(json.loads(self._rec.PartialResult()).get("partial", "")).strip()  # type: ignore[attr-defined]
+
+    @property
+    def text(self) -> str:
+        """The finished segments' words."""
+        return " ".join(self.segments)
+
+    def finish(self) -> str:
+        """Flush the last segment and return all the words, lower case ("" for silence)."""
+        self._keep(self._rec.FinalResult(), "text")  # type: ignore[attr-defined]
+        return self.text
+
+    def _keep(self, result_json: str, key: str) -> None:
+        words = str(json.loads(result_json).get(key, "")).strip()
+        if words:
+            self.segments.append(words)
 
 
 # ---------------------------------------------------------------------------------------------- dialogue
@@ -619,10 +668,339 @@ class AudioDialogue:
         return heard
 
 
+# ---------------------------------------------------------------------------------------------- robot speech
+
+
+@dataclass
+class _Capture:
+    """One listening window of :class:`LocalSpeech`."""
+
+    n: int
+    timeout: float
+    done: threading.Event
+    cancel: threading.Event
+    text: str = ""
+    error: BaseException | None = None
+    wav: Path | None = None
+    proc: subprocess.Popen | None = None
+
+
+class LocalSpeech:
+    """Speech through the robot's own loudspeaker and microphone (the ROS robot's ``speech_mode=local``).
+
+    The Robot protocol's four non-blocking speech calls (:mod:`reasonnav.robot`):
+
+    * ``say`` / ``speaking``: :class:`Pyttsx3Speech`, played through ``aplay`` / ``paplay`` / ``play``.
+    * ``listen`` / ``heard``: the microphone is captured by ``arecord`` (alsa-utils) in a subprocess as
+      16 kHz mono 16-bit PCM and recognized by Vosk chunk by chunk in a worker thread. The window opens
+      when the robot has finished speaking (so it does not hear itself) and closes after ``timeout``
+      seconds of audio, or ``end_silence`` seconds of silence after the first words. ``heard()`` is
+      None until then, then the words ("" for silence); before any ``listen`` it is "".
+
+    The recognizer is built lazily, at the first ``listen`` (or :meth:`check_input`): a robot without a
+    Vosk model can still speak, and a missing model or a missing ``arecord`` raises
+    :class:`SpeechUnavailable` from ``listen``, naming everything that is missing.
+
+    Times are seconds of captured audio, i.e. wall time, which is the robot's clock on a real robot.
+
+    Args:
+        tts: the synthesizer; ``Pyttsx3Speech(play=play, workdir=workdir)`` when None.
+        stt: the recognizer (a :class:`VoskRecognizer`, or any :class:`SpeechIn`, which transcribes the
+            whole window at its end); a :class:`VoskRecognizer` on ``model_dir`` at the first listen when None.
+        model_dir: the Vosk model folder; ``REASONNAV_VOSK_MODEL`` when None.
+        device: ALSA capture device (``arecord -D``, e.g. ``plughw:1,0``); ``REASONNAV_MIC_DEVICE``, else
+            the default device, when None.
+        play: play what is said on the loudspeaker; True requires a player (the robot must be heard),
+            False only synthesizes (tests, a muted robot).
+        workdir: folder for the WAV files said and heard; a private temporary folder when None.
+        end_silence: seconds of silence after the first words that end the reply.
+        recorder: a capture command instead of ``arecord``, writing raw 16-bit little-endian mono PCM at
+            ``sample_rate`` Hz to stdout; ``{seconds}`` and ``{rate}`` in it are replaced.
+        sample_rate: Hz of the capture (the recognizer's rate).
+
+    Raises:
+        SpeechUnavailable: espeak-ng is missing, or ``play`` is True and no player is installed.
+        SpeechError: a bad setting.
+    """
+
+    def __init__(
+        self,
+        tts: Pyttsx3Speech | None = None,
+        stt: SpeechIn | None = None,
+        model_dir: str | Path | None = None,
+        device: str | None = None,
+        play: bool = True,
+        workdir: str | Path | None = None,
+        end_silence: float = 1.5,
+        recorder: Sequence[str] | None = None,
+        sample_rate: int = VOSK_SAMPLE_RATE,
+    ) -> None:
+        if not (math.isfinite(float(end_silence)) and end_silence > 0):
+            raise SpeechError(f"end_silence must be > 0 s, got {end_silence!r}")
+        if int(sample_rate) < 8000:
+            raise SpeechError(f"sample_rate must be >= 8000 Hz, got {sample_rate!r}")
+        if recorder is not None and (isinstance(recorder, str) or not recorder):
+            raise SpeechError(f"recorder must be a non-empty command list, got {recorder!r}")
+        if tts is None and play and _find_player() is None:
+            raise SpeechUnavailable(
+                "the robot's speech needs a player for its loudspeaker, and none of aplay, paplay or play is "
+                f"installed: {_INSTALL_ALSA} (LocalSpeech(play=False) only synthesizes)"
+            )
+        self._own_tts = tts is None
+        self.tts = tts if tts is not None else Pyttsx3Speech(play=play, workdir=workdir)
+        self.workdir = Path(workdir) if workdir is not None else self.tts.workdir
+        self.workdir.mkdir(parents=True, exist_ok=True)
+        self._stt = stt
+        self.model_dir = model_dir
+        self.device = device if device is not None else (os.environ.get(MIC_DEVICE_ENV) or None)
+        self.end_silence = float(end_silence)
+        self.recorder = list(recorder) if recorder is not None else None
+        self.sample_rate = int(sample_rate)
+        self.heard_log: list[tuple[str, Path | None]] = []
+        self._capture: _Capture | None = None
+        self._n = 0
+        self._lock = threading.Lock()
+        self._load_lock = threading.Lock()
+
+    # -- speaking ---------------------------------------------------------------------------
+    def say(self, text: str) -> None:
+        """Start saying ``text`` on the loudspeaker; returns at once.
+
+        Raises:
+            SpeechError: empty text.
+        """
+        self.tts.say(text)
+
+    def speaking(self) -> bool:
+        """Whether an utterance is still being synthesized or played."""
+        return self.tts.speaking()
+
+    @property
+    def errors(self) -> list[str]:
+        """Synthesis and playback errors so far (speaking goes on after one)."""
+        return list(self.tts.errors)
+
+    # -- listening --------------------------------------------------------------------------
+    def check_input(self) -> None:
+        """Make sure listening can work: the capture command exists and the recognizer loads.
+
+        Raises:
+            SpeechUnavailable: what is missing (``arecord``, a Vosk model), all of it in one message.
+        """
+        self._capture_command(1.0)  # raises with every missing part named
+        with self._load_lock:
+            self._recognizer()
+
+    def listen(self, timeout: float) -> None:
+        """Open the microphone for up to ``timeout`` seconds (after the robot stops speaking); returns at once.
+
+        A window still open is closed first (its words are dropped).
+
+        Raises:
+            SpeechError: ``timeout`` is not a positive number of seconds.
+            SpeechUnavailable: ``arecord`` or the Vosk model folder is missing (a model that is there but
+                does not load is reported by :meth:`heard`, since loading takes seconds; :meth:`check_input`
+                loads it up front).
+        """
+        if not (isinstance(timeout, int | float) and math.isfinite(timeout) and timeout > 0):
+            raise SpeechError(f"listen timeout must be a number of seconds > 0, got {timeout!r}")
+        cmd = self._capture_command(float(timeout))  # cheap checks here; the model loads in the worker
+        self._stop_capture()
+        self._n += 1
+        cap = _Capture(self._n, float(timeout), threading.Event(), threading.Event())
+        with self._lock:
+            self._capture = cap
+        threading.Thread(target=self._capture_loop, args=(cap, cmd), name="reasonnav-listen", daemon=True).start()
+
+    def heard(self) -> str | None:
+        """The words heard in the last window; "" for silence (or before any listen); None while listening.
+
+        Raises:
+            SpeechUnavailable: the capture failed (e.g. ``arecord`` could not open the device: its message),
+                or the Vosk model did not load.
+        """
+        with self._lock:
+            cap = self._capture
+        if cap is None:
+            return ""
+        if not cap.done.is_set():
+            return None
+        if cap.error is not None:
+            if isinstance(cap.error, SpeechUnavailable | SpeechError):
+                raise cap.error
+            raise SpeechUnavailable(f"listening failed: {type(cap.error).__name__}: {cap.error}") from cap.error
+        return cap.text
+
+    def close(self) -> None:
+        """Close the microphone and, when this object made it, the synthesizer."""
+        self._stop_capture()
+        if self._own_tts:
+            self.tts.close()
+
+    def __enter__(self) -> LocalSpeech:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # -- internals --------------------------------------------------------------------------
+    def _capture_command(self, timeout: float) -> list[str]:
+        """The capture command for a ``timeout``-second window; checks what listening needs.
+
+        Raises:
+            SpeechUnavailable: every missing part (capture program, Vosk model) in one message.
+        """
+        missing: list[str] = []
+        seconds = max(1, math.ceil(timeout))
+        cmd: list[str] = []
+        if self.recorder is not None:
+            exe = shutil.which(self.recorder[0]) or (self.recorder[0] if Path(self.recorder[0]).is_file() else None)
+            if exe is None:
+                missing.append(f"the capture command {self.recorder[0]!r} is not found")
+            else:
+                cmd = [exe] + [a.replace("{seconds}", str(seconds)).replace("{rate}", str(self.sample_rate))
+                               for a in self.recorder[1:]]
+        else:
+            arecord = shutil.which("arecord")
+            if arecord is None:
+                missing.append(f"microphone capture needs `arecord`, which is not installed: {_INSTALL_ALSA}")
+            else:
+                cmd = [arecord, "-q", "-t", "raw", "-f", "S16_LE", "-c", "1", "-r", str(self.sample_rate),
+                       "-d", str(seconds)]
+                if self.device:
+                    cmd += ["-D", self.device]
+        if self._stt is None:
+            try:
+                find_vosk_model(self.model_dir)  # cheap: the folder's files, not the model itself
+            except SpeechUnavailable as exc:
+                missing.append(str(exc))
+        if missing:
+            listed = missing[0] if len(missing) == 1 else "; ".join(f"({i}) {m}" for i, m in enumerate(missing, 1))
+            raise SpeechUnavailable(f"the robot cannot listen through its microphone (speaking still works): {listed}")
+        return cmd
+
+    def _recognizer(self) -> SpeechIn:
+        if self._stt is None:
+            self._stt = VoskRecognizer(self.model_dir, sample_rate=self.sample_rate)  # loads the model (seconds)
+        return self._stt
+
+    def _stop_capture(self) -> None:
+        with self._lock:
+            cap = self._capture
+        if cap is not None and not cap.done.is_set():
+            cap.cancel.set()
+            if cap.proc is not None:
+                _end_process(cap.proc)
+
+    def _capture_loop(self, cap: _Capture, cmd: list[str]) -> None:
+        buf = bytearray()
+        proc: subprocess.Popen | None = None
+        watchdog: threading.Timer | None = None
+        try:
+            with self._load_lock:
+                stt = self._recognizer()
+            guard = time.monotonic() + 300.0  # a stuck synthesizer does not keep the microphone shut forever
+            while self.tts.speaking() and not cap.cancel.is_set() and time.monotonic() < guard:
+                time.sleep(0.02)
+            if cap.cancel.is_set():
+                return
+            errfile = tempfile.TemporaryFile()  # not a pipe: a chatty capture program never blocks on it
+            try:
+                proc = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=errfile)
+            except OSError as exc:
+                raise SpeechUnavailable(f"could not start the microphone capture {cmd[0]!r}: {exc}") from exc
+            cap.proc = proc
+            # The capture program stops itself after the window; this only ends one that hangs on a device.
+            watchdog = threading.Timer(cap.timeout + 5.0, _end_process, (proc,))
+            watchdog.daemon = True
+            watchdog.start()
+            stream = stt.stream() if isinstance(stt, VoskRecognizer) else None
+            bytes_per_s = 2 * self.sample_rate
+            limit = int(cap.timeout * bytes_per_s) // 2 * 2
+            chunk = bytes_per_s // 10 // 2 * 2  # 0.1 s
+            last_voice: int | None = None
+            assert proc.stdout is not None
+            while len(buf) < limit and not cap.cancel.is_set():
+                data = proc.stdout.read(min(chunk, limit - len(buf)))
+                if not data:
+                    break
+                buf += data
+                if stream is None:
+                    continue
+                stream.accept(data[: len(data) // 2 * 2])
+                if stream.partial():
+                    last_voice = len(buf)
+                elif stream.segments and last_voice is not None and (
+                    len(buf) - last_voice >= self.end_silence * bytes_per_s
+                ):
+                    break  # the person has finished answering
+            _end_process(proc)
+            if cap.cancel.is_set():
+                return
+            errfile.seek(0)
+            lines = errfile.read(8000).decode(errors="replace").strip().splitlines()
+            errfile.close()
+            stderr = lines[-1] if lines else ""  # ALSA's own chatter comes first; the program's verdict is last
+            if not buf and proc.returncode != 0:  # it exited, or hung and was ended, without a sample
+                raise SpeechUnavailable(
+                    f"the microphone capture `{' '.join(cmd)}` failed (exit {proc.returncode}): {stderr or 'no output'}"
+                    + (f"; check the capture device ({MIC_DEVICE_ENV}, `arecord -l` lists them)" if
+                       self.recorder is None else "")
+                )
+            pcm = bytes(buf[: len(buf) // 2 * 2])
+            if stream is not None:
+                text = stream.finish()
+            else:
+                text = stt.transcribe(pcm, self.sample_rate) if pcm else ""
+            if pcm:
+                cap.wav = self.workdir / f"heard_{cap.n:04d}.wav"
+                x = np.frombuffer(pcm, dtype="<i2").astype(np.float32) / 32768.0
+                write_wav(cap.wav, x, self.sample_rate)
+            cap.text = text
+            self.heard_log.append((text, cap.wav))
+        except BaseException as exc:  # noqa: BLE001 - handed to heard()
+            cap.error = exc
+        finally:
+            if watchdog is not None:
+                watchdog.cancel()
+            if proc is not None:
+                _end_process(proc)
+            cap.done.set()
+
+
+def _end_process(proc: subprocess.Popen) -> None:
+    """Terminate ``proc`` (then kill it) unless it has exited."""
+    if proc.poll() is not None:
+        return
+    proc.terminate()
+    try:
+        proc.wait(timeout=2.0)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.wait(timeout=2.0)
+
+
+def create_local_speech(**kwargs: object) -> LocalSpeech:
+    """The robot's local speech engine (``speech_mode=local`` of :class:`reasonnav.ros.robot.RosRobot`).
+
+    Args:
+        **kwargs: :class:`LocalSpeech` arguments (defaults: play on the loudspeaker, capture with
+            ``arecord`` from ``REASONNAV_MIC_DEVICE`` or the default device, model from
+            ``REASONNAV_VOSK_MODEL`` loaded at the first listen).
+
+    Raises:
+        SpeechUnavailable: espeak-ng or a player for the loudspeaker is missing (a missing microphone
+            program or model is only an error when listening is asked for).
+    """
+    return LocalSpeech(**kwargs)  # type: ignore[arg-type]
+
+
 __all__ = [
     "VOSK_MODEL_ENV",
     "AudioDialogue",
     "Exchange",
+    "LocalSpeech",
+    "MIC_DEVICE_ENV",
     "Pyttsx3Speech",
     "SpeechError",
     "SpeechIn",
@@ -630,7 +1008,9 @@ __all__ = [
     "SpeechUnavailable",
     "Utterance",
     "VoskRecognizer",
+    "VoskStream",
     "check_espeak",
+    "create_local_speech",
     "find_vosk_model",
     "read_wav",
     "resample",

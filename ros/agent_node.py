@@ -1,8 +1,10 @@
 """``reasonnav ros``: the ReasonNav agent as a ROS 2 node (a real robot, or ``reasonnav sim --ros``).
 
-The same behaviour tree as a simulated episode (``reasonnav.trees.root.create_root`` ticked by
-``reasonnav.trees.runner.TreeRunner``) runs against a :class:`~reasonnav.ros.robot.RosRobot`. The
-memory bank is published for RViz, the decision map image and the tree status for monitoring.
+The same agent as a simulated episode (:func:`reasonnav.episode.build_agent`: blackboard, memory
+bank, backend and fallback, perception stream, ``create_root`` tree, ``TreeRunner``) runs against a
+:class:`~reasonnav.ros.robot.RosRobot`. The memory bank is published for RViz, the decision map
+image and the tree status for monitoring. ``--speech local`` (or ``-p speech_mode:=local``) talks
+through the robot's own loudspeaker and microphone (:class:`reasonnav.speech.LocalSpeech`).
 Ctrl-C (SIGINT) or SIGTERM stops the tree (the goal is cancelled, the base stopped), flushes the
 log and destroys the node.
 """
@@ -42,6 +44,10 @@ def build_ros_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="runs/ros", help="folder for the JSONL log (default: runs/ros)")
     p.add_argument("--domain-id", type=int, default=None, help="ROS_DOMAIN_ID (default: the environment's)")
     p.add_argument("--localhost", action="store_true", help="ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST")
+    p.add_argument("--speech", default=None, choices=["topic", "local"],
+                   help="topic: a speech node's say/heard topics; local: this machine's loudspeaker (espeak-ng, "
+                        "aplay) and microphone (arecord, a Vosk model in REASONNAV_VOSK_MODEL, device in "
+                        "REASONNAV_MIC_DEVICE) (default: the speech_mode ROS parameter, 'topic')")
     return p
 
 
@@ -67,9 +73,31 @@ def _detector(args: argparse.Namespace) -> Any:
     return SimDetector(labels, SimDetectorConfig.default())
 
 
+def _local_speech() -> Any:
+    """``--speech local``: the loudspeaker and microphone engine (:func:`reasonnav.speech.create_local_speech`).
+
+    A missing microphone program or model is a warning here (the robot can still read signs and
+    labels); asking a person then ends the episode with that error.
+
+    Raises:
+        SpeechUnavailable: espeak-ng or a loudspeaker player is missing.
+    """
+    from reasonnav.speech import SpeechUnavailable, create_local_speech
+
+    speech = create_local_speech()
+    try:
+        speech.check_input()  # loads the Vosk model now rather than at the first question
+    except SpeechUnavailable as exc:
+        print(f"reasonnav ros: warning: --speech local: {exc}", file=sys.stderr, flush=True)
+    return speech
+
+
 def run_agent(robot: Any, goal: str | None, backend_name: str, detector: Any, time_limit: float, tick: float,
               out_dir: Path, stop: dict[str, bool] | None = None) -> dict[str, Any]:
     """Tick the ReasonNav tree against ``robot`` until success, failure, the limit or ``stop['flag']``.
+
+    The agent is :func:`reasonnav.episode.build_agent`'s, as in a simulated episode; once per robot
+    second the pose is logged and the memory bank and the tree status are published.
 
     Returns:
         ``{success, duration, decisions, failure_reason, log}``.
@@ -77,71 +105,41 @@ def run_agent(robot: Any, goal: str | None, backend_name: str, detector: Any, ti
     import py_trees
 
     from reasonnav.behaviors import keys
-    from reasonnav.behaviors.update_goal import floor_of_room
-    from reasonnav.episode import parse_goal
+    from reasonnav.episode import build_agent, make_backends, parse_goal
     from reasonnav.eplog import EpisodeLog
-    from reasonnav.perception.landmarks import MemoryBank
-    from reasonnav.perception.stream import PerceptionStream
-    from reasonnav.trees.config import TreeConfig
-    from reasonnav.trees.root import create_root
-    from reasonnav.trees.runner import TreeRunner
-    from reasonnav.vlm.factory import make_backend
 
     stop = stop if stop is not None else {"flag": False}
     goal, goal_room = parse_goal(goal)
-    backend = make_backend(backend_name)
-    fallback = make_backend("closest") if backend_name != "closest" else None
+    backends = make_backends(backend_name)  # bad names fail here, before the log is opened
     out_dir.mkdir(parents=True, exist_ok=True)
     log = EpisodeLog(out_dir / "episode.jsonl", clock=robot.clock)
-    tree_cfg = TreeConfig(goal=goal, time_limit=time_limit)
-    bank = MemoryBank()
-    stream = PerceptionStream(detector, bank, floor_fn=robot.floor)
-    py_trees.blackboard.Blackboard.clear()
-    bb = py_trees.blackboard.Client(name="ros_agent", namespace=keys.NAMESPACE)
-    for k in keys.ALL_KEYS:
-        bb.register_key(key=k, access=py_trees.common.Access.WRITE)
-    bb.set(keys.GOAL, goal)
-    bb.set(keys.GOAL_ROOM, goal_room)
-    bb.set(keys.GOAL_REACHED, False)
-    bb.set(keys.FLOOR, robot.floor())
-    bb.set(keys.TARGET_FLOOR, floor_of_room(goal_room))
-    bb.set(keys.DECISIONS, 0)
-    bb.set(keys.SKILL, "")
-    root = create_root(tree_cfg)
-    trajectory: list[tuple[float, float]] = []
-    runner = TreeRunner(root, robot, tick=tick, log=log, bank=bank, backend=backend, fallback=fallback,
-                        stream=stream, config=tree_cfg, trajectory=trajectory)
+    agent = build_agent(robot, detector=detector, log=log, goal=goal, goal_room=goal_room, backends=backends,
+                        time_limit=time_limit, tick=tick, client_name="ros_agent")
     log.write("episode_start", goal=goal, goal_room=goal_room, start=robot.pose(), floor=robot.floor(),
               backend=backend_name, transport="ros2")
     t0 = robot.clock()
     state = {"next": t0}
 
-    def on_step(r: TreeRunner) -> None:
+    def on_step(r: Any) -> None:
         now = robot.clock()
         if now >= state["next"]:
             state["next"] = now + 1.0
             pose = robot.pose()
-            trajectory.append((pose.x, pose.y))
+            agent.trajectory.append((pose.x, pose.y))
             log.write("pose", x=round(pose.x, 3), y=round(pose.y, 3), yaw=round(pose.yaw, 3), floor=robot.floor())
-            robot.publish_landmarks(bank)
-            robot.publish_status(py_trees.display.unicode_tree(root, show_status=True))
+            robot.publish_landmarks(agent.bank)
+            robot.publish_status(py_trees.display.unicode_tree(agent.root, show_status=True))
 
-    status = py_trees.common.Status.RUNNING
-    failure = ""
     try:
-        status = runner.run(max_time=time_limit + 30.0, until=lambda: stop["flag"], on_step=on_step)
-    except Exception as exc:  # noqa: BLE001 - the node must still shut down cleanly, cause logged
-        failure = f"error: {type(exc).__name__}: {exc}"
-        log.write("error", error=failure)
+        status, failure = agent.run(max_time=time_limit + 30.0, until=lambda: stop["flag"], on_step=on_step)
     finally:
-        runner.shutdown()
         robot.cancel()
-    success = status == py_trees.common.Status.SUCCESS and bool(bb.get(keys.GOAL_REACHED))
+    success = agent.succeeded(status)
     if not success and not failure:
         failure = "interrupted" if stop["flag"] else "timeout"
     result = {"success": success, "duration": round(robot.clock() - t0, 3),
-              "decisions": int(bb.get(keys.DECISIONS) or 0), "failure_reason": "" if success else failure,
-              "log": str(out_dir / "episode.jsonl")}
+              "decisions": int(agent.blackboard.get(keys.DECISIONS) or 0),
+              "failure_reason": "" if success else failure, "log": str(out_dir / "episode.jsonl")}
     log.write("episode_end", **result)
     log.close()
     return result
@@ -160,9 +158,24 @@ def main_ros(argv: list[str] | None = None) -> int:
     elif args.domain_id is not None:
         os.environ["ROS_DOMAIN_ID"] = str(args.domain_id)
     from reasonnav.ros.robot import RosRobot
+    from reasonnav.speech import SpeechUnavailable
 
     detector = _detector(args)
-    robot = RosRobot(use_sim_time=True if args.use_sim_time else None, ros_args=ros_args)
+    try:
+        speech = _local_speech() if args.speech == "local" else None
+    except SpeechUnavailable as exc:
+        print(f"reasonnav ros: error: --speech local: {exc}", file=sys.stderr, flush=True)
+        return 2
+    try:
+        robot = RosRobot(use_sim_time=True if args.use_sim_time else None, ros_args=ros_args, speech=speech,
+                         parameters={"speech_mode": args.speech} if args.speech else None)
+    except BaseException as exc:
+        if speech is not None:
+            speech.close()
+        if isinstance(exc, SpeechUnavailable):  # -p speech_mode:=local builds the engine inside the robot
+            print(f"reasonnav ros: error: speech_mode local: {exc}", file=sys.stderr, flush=True)
+            return 2
+        raise
     stop = {"flag": False}
 
     def _stop(signum: int, _frame: Any) -> None:
@@ -180,6 +193,8 @@ def main_ros(argv: list[str] | None = None) -> int:
         for s, h in old.items():
             signal.signal(s, h)
         robot.shutdown()
+        if speech is not None:
+            speech.close()
 
 
 if __name__ == "__main__":

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import os
+import shutil
+import sys
 import time
 import wave
 
@@ -196,3 +198,214 @@ def test_audio_dialogue_recognizes_synthesized_answer(tmp_path):
     ex = dialogue.exchanges[-1]
     assert ex.answer_wav is not None and ex.answer_duration > 1.0 and ex.question_duration > 1.0
     assert dialogue.exchange("Do you know where room 3027 is?", "") == ""
+
+
+# ---------------------------------------------------------------------------------------------- LocalSpeech
+
+
+def _no_programs_path(monkeypatch, tmp_path) -> None:
+    """A PATH with no arecord / aplay on it (whatever this machine has installed)."""
+    empty = tmp_path / "empty_bin"
+    empty.mkdir(exist_ok=True)
+    monkeypatch.setenv("PATH", str(empty))
+
+
+@needs_espeak
+def test_local_speech_says_with_real_synthesis(tmp_path):
+    from reasonnav.speech import LocalSpeech
+
+    with LocalSpeech(play=False, workdir=tmp_path) as speech:
+        assert speech.heard() == ""  # nothing asked yet
+        speech.say("Hi, I am a delivery robot! Do you know where room 3027 is?")
+        assert speech.speaking()  # returns at once, still synthesizing
+        deadline = time.monotonic() + 30.0  # only a guard against a hang; not a timing assertion
+        while speech.speaking() and time.monotonic() < deadline:
+            time.sleep(0.01)
+        assert not speech.speaking() and speech.errors == []
+        (utt,) = speech.tts.utterances
+        x, rate = read_wav(utt.wav)
+        assert utt.text.startswith("Hi, I am") and not utt.played
+        assert 2.0 < len(x) / rate < 10.0 and _voiced_fraction(x, rate) > 0.4
+        with pytest.raises(SpeechError, match="nothing to say"):
+            speech.say("  ")
+
+
+@needs_espeak
+def test_local_speech_names_what_listening_lacks(monkeypatch, tmp_path):
+    from reasonnav.speech import LocalSpeech
+
+    monkeypatch.delenv(VOSK_MODEL_ENV, raising=False)
+    _no_programs_path(monkeypatch, tmp_path)
+    speech = LocalSpeech(play=False, workdir=tmp_path / "w")  # no model, no arecord: still constructs (lazy)
+    try:
+        for call in (lambda: speech.listen(5.0), speech.check_input):
+            with pytest.raises(SpeechUnavailable) as err:
+                call()
+            msg = str(err.value)
+            print(msg)
+            assert "arecord" in msg and "alsa-utils" in msg and VOSK_MODEL_ENV in msg and "alphacephei" in msg
+            assert "speaking still works" in msg
+        assert speech.heard() == ""  # the failed listen started nothing
+        with pytest.raises(SpeechError, match="timeout"):
+            speech.listen(0.0)
+    finally:
+        speech.close()
+
+    # A capture program but no model: only the model is named.
+    with LocalSpeech(play=False, workdir=tmp_path / "w2", recorder=[sys.executable, "-c", "pass"]) as speech:
+        with pytest.raises(SpeechUnavailable) as err:
+            speech.listen(5.0)
+        assert VOSK_MODEL_ENV in str(err.value) and "arecord" not in str(err.value)
+
+    # A model folder but no arecord: only arecord is named, and the model is not loaded to find that out.
+    model = tmp_path / "model"
+    (model / "am").mkdir(parents=True)
+    (model / "conf").mkdir()
+    (model / "am" / "final.mdl").write_bytes(b"not a model")
+    (model / "conf" / "mfcc.conf").write_text("--sample-frequency=16000\n")
+    with LocalSpeech(play=False, workdir=tmp_path / "w3", model_dir=model) as speech:
+        with pytest.raises(SpeechUnavailable, match="arecord") as err:
+            speech.listen(5.0)
+        assert "alphacephei" not in str(err.value)
+
+    # A missing capture command given explicitly is named too.
+    with LocalSpeech(play=False, workdir=tmp_path / "w4", model_dir=model, recorder=["no-such-recorder"]) as speech:
+        with pytest.raises(SpeechUnavailable, match="'no-such-recorder' is not found"):
+            speech.listen(5.0)
+
+
+@needs_espeak
+def test_local_speech_reports_a_model_that_does_not_load_from_heard(tmp_path):
+    """listen() only checks what is cheap; the worker loads the model and heard() reports its failure."""
+    from reasonnav.speech import LocalSpeech
+
+    model = tmp_path / "model"
+    (model / "am").mkdir(parents=True)
+    (model / "conf").mkdir()
+    (model / "am" / "final.mdl").write_bytes(b"not a model")
+    (model / "conf" / "mfcc.conf").write_text("--sample-frequency=16000\n")
+    with LocalSpeech(play=False, workdir=tmp_path / "w", model_dir=model, recorder=[sys.executable, "-c", "pass"]) as s:
+        s.listen(3.0)
+        deadline = time.monotonic() + 30.0
+        while time.monotonic() < deadline:
+            try:
+                if s.heard() is not None:
+                    break
+            except SpeechUnavailable as exc:
+                assert "could not load the model" in str(exc) and str(model) in str(exc)
+                break
+            time.sleep(0.01)
+        else:
+            pytest.fail("heard() neither answered nor failed")
+        with pytest.raises(SpeechUnavailable, match="could not load the model"):
+            s.heard()
+
+
+def test_local_speech_needs_a_loudspeaker_player(monkeypatch, tmp_path):
+    """The factory RosRobot's speech_mode=local looks up: it plays on the loudspeaker, or says what is missing."""
+    from reasonnav.speech import create_local_speech
+
+    if _NO_ESPEAK is None:
+        _no_programs_path(monkeypatch, tmp_path)
+        with pytest.raises(SpeechUnavailable, match="none of aplay, paplay or play is installed.*alsa-utils"):
+            create_local_speech()
+    else:
+        with pytest.raises(SpeechUnavailable, match="espeak"):
+            create_local_speech()
+    with pytest.raises(SpeechError, match="end_silence"):
+        create_local_speech(play=False, end_silence=0)
+
+
+@needs_espeak
+@needs_vosk_model
+def test_local_speech_hears_a_reply_through_a_capture_program(tmp_path):
+    """The whole listening path with a real model: a capture subprocess streams a synthesized reply."""
+    from reasonnav.speech import LocalSpeech
+
+    with Pyttsx3Speech(play=False, workdir=tmp_path / "tts") as tts:
+        reply = synthesize_resampled(tts, "Turn left, then it is the third door on your right.", tmp_path / "r.wav")
+    # The "microphone": the reply then three seconds of silence, as raw 16-bit PCM on stdout.
+    feeder = (
+        "import sys, wave; w = wave.open(sys.argv[1]); sys.stdout.buffer.write(w.readframes(w.getnframes()));"
+        "sys.stdout.buffer.write(bytes(2 * 16000 * 3)); sys.stdout.flush()"
+    )
+    with LocalSpeech(play=False, workdir=tmp_path / "w", recorder=[sys.executable, "-c", feeder, str(reply)]) as s:
+        s.listen(15.0)
+        assert s.heard() is None
+        deadline = time.monotonic() + 60.0
+        while s.heard() is None and time.monotonic() < deadline:
+            time.sleep(0.05)
+        heard = s.heard()
+        print("heard:", heard)
+        assert heard and "left" in heard and "door" in heard
+        text, wav = s.heard_log[-1]
+        assert text == heard and wav is not None and wav_duration(wav) > 1.0
+
+
+class _AudioLength:
+    """Reports how much audio it was given.
+
+    Vosk needs a model this machine may not have (the real recognizer is tested above when
+    REASONNAV_VOSK_MODEL is set); this checks the capture path around it: the window, the
+    saved audio, heard()'s None-then-answer contract and the capture program's failures.
+    """
+
+    def transcribe(self, audio: bytes, sample_rate: int = 16000) -> str:
+        return f"{len(audio) / 2 / sample_rate:.1f} s"
+
+
+_REALTIME_ZEROS = (  # a "microphone" giving silence in real time, 0.1 s at a time, until it is stopped
+    "import sys, time\nwhile True:\n    sys.stdout.buffer.write(bytes(3200)); sys.stdout.flush(); time.sleep(0.1)"
+)
+
+
+def _wait_heard(speech) -> str:
+    deadline = time.monotonic() + 30.0  # only a guard against a hang
+    while time.monotonic() < deadline:
+        text = speech.heard()
+        if text is not None:
+            return text
+        time.sleep(0.01)
+    raise AssertionError("heard() stayed None")
+
+
+@needs_espeak
+def test_local_speech_capture_window_and_failures(tmp_path):
+    from reasonnav.speech import LocalSpeech
+
+    with LocalSpeech(play=False, workdir=tmp_path, stt=_AudioLength(), recorder=[sys.executable, "-c",
+                                                                                 _REALTIME_ZEROS]) as speech:
+        speech.listen(1.0)
+        assert speech.heard() is None  # the window is open
+        assert _wait_heard(speech) == "1.0 s"  # closed after 1 s of audio
+        text, wav = speech.heard_log[-1]
+        assert text == "1.0 s" and wav_duration(wav) == pytest.approx(1.0)
+        speech.listen(10.0)
+        speech.listen(0.5)  # a new window drops the open one
+        assert _wait_heard(speech) == "0.5 s" and len(speech.heard_log) == 2
+        # After the robot stops speaking: the window opens once its own words are out.
+        speech.say("Do you know where room 3027 is?")
+        speech.listen(0.3)
+        assert _wait_heard(speech) == "0.3 s" and not speech.speaking()
+
+    failing = [sys.executable, "-c", "import sys; sys.stderr.write('ALSA lib chatter\\naudio open error: busy'); "
+               "sys.exit(1)"]
+    with LocalSpeech(play=False, workdir=tmp_path / "f", stt=_AudioLength(), recorder=failing) as speech:
+        speech.listen(1.0)
+        with pytest.raises(SpeechUnavailable, match=r"failed \(exit 1\): audio open error: busy"):
+            _wait_heard(speech)
+
+
+@needs_espeak
+@pytest.mark.skipif(shutil.which("arecord") is None, reason="arecord not installed (apt-get install alsa-utils)")
+def test_local_speech_records_with_arecord(tmp_path):
+    """The real arecord command line, on ALSA's null device (silence; no sound card needed)."""
+    from reasonnav.speech import LocalSpeech
+
+    with LocalSpeech(play=False, workdir=tmp_path, stt=_AudioLength(), device="null") as speech:
+        speech.listen(1.0)
+        assert _wait_heard(speech) == "1.0 s"
+    with LocalSpeech(play=False, workdir=tmp_path, stt=_AudioLength(), device="no-such-card") as speech:
+        speech.listen(1.0)
+        with pytest.raises(SpeechUnavailable, match="arecord.*failed.*REASONNAV_MIC_DEVICE"):
+            _wait_heard(speech)
