@@ -8,6 +8,7 @@ from py_trees.common import Status
 
 from reasonnav.behaviors import keys
 from reasonnav.behaviors.base import RobotBehaviour
+from reasonnav.behaviors.geometry import first_clear
 from reasonnav.behaviors.navigate import NavigateBehaviour
 from reasonnav.types import Pose2D, wrap_angle
 
@@ -61,18 +62,33 @@ class ExitElevator(NavigateBehaviour):
     READS = (keys.LANDMARK,)
     NEEDS = ("robot", "bank")
 
+    #: (extra metres out, metres to the side) tried in turn when the first spot is blocked.
+    CANDIDATES: tuple[tuple[float, float], ...] = ((0.0, 0.0), (0.0, 0.9), (0.0, -0.9), (0.8, 0.0), (0.8, 0.9),
+                                                   (0.8, -0.9))
+
     def __init__(self, name: str = "Exit elevator", distance: float = 1.3) -> None:
         super().__init__(name=name, tolerance=0.35)
         self.distance = distance
+        self._attempt = 0
+
+    def initialise(self) -> None:
+        """Each new attempt (a retry after a recovery) tries the next clear spot."""
+        self._attempt += 1
+        super().initialise()
 
     def compute_goal(self) -> Pose2D | str:
-        """A point outside the door, facing out."""
+        """A point outside the door, facing out; one the robot's map shows clear (people wait there)."""
         lm = self.landmark()
         if lm is None:
             return "elevator forgotten"
         n = _door_normal(lm, self.robot.pose())
         x, y = lm.xy
-        return Pose2D(x + self.distance * math.cos(n), y + self.distance * math.sin(n), n)
+        c, s = math.cos(n), math.sin(n)
+        poses = [
+            Pose2D(x + (self.distance + out) * c - side * s, y + (self.distance + out) * s + side * c, n)
+            for out, side in self.CANDIDATES
+        ]
+        return first_clear(self.robot.occupancy(), poses, self._attempt - 1)
 
 
 class NeedsRide(RobotBehaviour):

@@ -47,7 +47,7 @@ def create_elevator_subtree(config: object) -> py_trees.behaviour.Behaviour:
             py_trees.decorators.FailureIsSuccess(name="Look at door (best effort)",
                                                  child=PointHeadAt(name="Look at door")),
             ClockTimeout("Door open? (bounded)", WaitDoorOpen(name="Wait door open"), wait),
-            create_recovery(EnterElevator(), spin_recovery(angle=0.3, wait=0.5), retries=1),
+            create_recovery(EnterElevator(), spin_recovery(angle=0.3, wait=2.0), retries=3),
             Rotate(name="Face the door", angle=math.pi),
             head_home(),
             Speak(name="Ask for floor", text=FLOOR_REQUEST, text_key=None),
@@ -57,7 +57,7 @@ def create_elevator_subtree(config: object) -> py_trees.behaviour.Behaviour:
             ClockTimeout("Door open again? (bounded)", WaitDoorOpen(name="Wait door open on arrival",
                                                                     threshold=INSIDE_OPEN_DEPTH), wait),
             OnFloor(),
-            create_recovery(ExitElevator(), spin_recovery(angle=0.3, wait=0.5), retries=1),
+            create_recovery(ExitElevator(), spin_recovery(angle=0.3, wait=2.0), retries=3),
             ResetMaps(),
         ],
     )
