@@ -14,10 +14,10 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+
 from reasonnav.navigation.costmap import INSCRIBED, UNKNOWN, inflate
 from reasonnav.navigation.follower import FollowerConfig, PathFollower
 from reasonnav.navigation.planner import PlannerConfig, PlannerError, plan_path
-
 from reasonnav.types import NavState, NavStatus, OccupancyGrid, Pose2D, wrap_angle
 
 

@@ -408,10 +408,9 @@ def classify_failure(log_path: Path, world: str, task: Task) -> list[str]:
     - *planner/controller failure*: three or more navigation goals that failed (no path, stuck);
     - *timeout*: the episode ran out of time.
     """
+    from reasonnav.sim.directory import StaffDirectory
     from reasonnav.sim.floorplan import load_floorplan
     from reasonnav.sim.layout import room_door_outside
-
-    from reasonnav.sim.directory import StaffDirectory
 
     plan = load_floorplan(world)
     goal = task.goal

@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+
 from reasonnav.sim.floorplan import (
     Arrow,
     Corridor,
@@ -638,9 +639,10 @@ def _floor_sign_problems(
     plan: FloorPlan, floor: Floor, all_numbers: list[str], resolution: float, step: float, slack: float
 ) -> list[str]:
     """:func:`sign_direction_problems` for one floor."""
-    from reasonnav.sim.layout import door_outside
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import dijkstra
+
+    from reasonnav.sim.layout import door_outside
 
     problems: list[str] = []
     if not floor.signs:

@@ -101,8 +101,11 @@ class Note:
 
 @runtime_checkable
 class Backend(Protocol):
-    """Decision, reading and dialogue calls. Implementations must be thread-safe enough to be
-    called from one worker thread at a time (leaves run calls in a future)."""
+    """Decision, reading and dialogue calls.
+
+    Implementations must be safe to call from one worker thread at a time (leaves run calls in a
+    future so the tree keeps ticking).
+    """
 
     name: str
 
@@ -138,6 +141,6 @@ class Backend(Protocol):
             goal: e.g. ``"Room 3027"``.
             robot_facing: the cardinal the robot faced while listening, e.g. ``"North"``.
             map_image: the map, rotated so that up is the robot's facing (may be None).
-            conversation: ``"Robot: ...\\nPerson: ..."`` transcript.
+            conversation: the transcript, one ``Robot: ...`` / ``Person: ...`` line per turn.
         """
         ...
