@@ -68,13 +68,13 @@ def _bench_nav(argv: list[str]) -> int:
         from reasonnav.sim.generator import generate
 
         a = explore_episode_figures(args.world, args.time_limit, camera=True)
+        a_off = explore_episode_figures(args.world, args.time_limit, camera=False)
         big = generate(seed=1, rooms=args.rooms, floors=1)
         d = explore_episode_figures(big, args.time_limit, camera=True)
         return {
-            "(a) sim/wall, camera 320x240@5Hz + lidar@10Hz": round(a["sim_wall_ratio"], 2),
-            "(a) target": ">= 30x",
-            f"(d) peak RSS, {args.rooms}-room building (MB)": round(d["peak_rss_mb"], 1),
-            "(d) target": "< 1024 MB",
+            "(a) sim/wall, camera 320x240@5Hz + lidar@10Hz (target >= 30x)": round(a["sim_wall_ratio"], 2),
+            "(a) sim/wall, camera off, same episode length": round(a_off["sim_wall_ratio"], 2),
+            f"(d) peak RSS MB, exploring a {args.rooms}-room building (target < 1024)": round(d["peak_rss_mb"], 1),
         }
 
     t0 = time.perf_counter()
