@@ -23,8 +23,9 @@ def create_sign_subtree(config: object) -> py_trees.behaviour.Behaviour:
         children=[
             approach_with_recovery(config, standoff=config.sign_standoff, name="Approach sign"),  # type: ignore[attr-defined]
             create_recovery(
+                # Read from ~1.2 m: OCR of sign rows falls from 98 % at 1.2 m to 84 % at 1.5 m (bench vlm).
                 ApproachCloser(name="Face sign", landmark_key=keys.LANDMARK, fallback_key=None,
-                               distance=config.sign_standoff),  # type: ignore[attr-defined]
+                               distance=config.sign_read_distance),  # type: ignore[attr-defined]
                 spin_recovery(),
                 retries=1,
             ),

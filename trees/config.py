@@ -24,7 +24,9 @@ class TreeConfig:
         approach_tolerance: metres, goal tolerance of approach navigation.
         frontier_tolerance: metres, goal tolerance when driving to a frontier.
         door_standoff: metres in front of a door to stand while searching for its label.
-        sign_standoff: metres in front of a sign to read it.
+        sign_standoff: metres in front of a sign to stop when approaching it.
+        sign_read_distance: metres in front of a sign, facing it, to read it (bench vlm: rows read
+            98 % right at 1.2 m, 84 % at 1.5 m).
         person_standoff: metres in front of a person to talk.
         elevator_standoff: metres in front of an elevator door to wait.
         closer_distance: metres in front of a label / sign for reading (paper: move closer).
@@ -48,6 +50,7 @@ class TreeConfig:
     frontier_tolerance: float = 0.6
     door_standoff: float = 1.6
     sign_standoff: float = 1.6
+    sign_read_distance: float = 1.2
     person_standoff: float = 1.1
     elevator_standoff: float = 1.0
     closer_distance: float = 1.15
