@@ -15,6 +15,8 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, TextIO
 
+import numpy as np
+
 from reasonnav.types import NavState, Pose2D
 
 
@@ -32,6 +34,7 @@ class ExploreConfig:
         min_frontier: metres of boundary below which a frontier is ignored.
         frontier_retry_radius: metres; a frontier that failed is not tried again within this radius.
         settle_time: seconds without any reachable frontier before the floor counts as explored.
+        sim_config: a :class:`reasonnav.sim.robot.SimConfig` (default: its defaults).
     """
 
     world: Any = "hospital"
@@ -43,6 +46,7 @@ class ExploreConfig:
     min_frontier: float = 0.6
     frontier_retry_radius: float = 1.0
     settle_time: float = 2.0
+    sim_config: Any = None
 
 
 @dataclass
@@ -115,13 +119,13 @@ def run_explore(cfg: ExploreConfig, on_progress: Callable[[str], None] | None = 
     from reasonnav.sim.robot import SimConfig, SimRobot
 
     plan = cfg.world if isinstance(cfg.world, FloorPlan) else load_floorplan(cfg.world)
-    sim_cfg = SimConfig()
+    sim_cfg = cfg.sim_config if cfg.sim_config is not None else SimConfig()
     if not cfg.camera:
         sim_cfg.camera_rate = 0.0
     robot = SimRobot(plan, sim_cfg, seed=cfg.seed)
     out = Path(cfg.out_dir)
     log = JsonlLog(out / "explore.jsonl")
-    log.write("start", config={k: v for k, v in asdict(cfg).items() if k != "world"}, world=plan.name,
+    log.write("start", config={k: v for k, v in asdict(cfg).items() if k not in ("world", "sim_config")}, world=plan.name,
               pose=robot.pose().as_tuple())
     wall0 = time.perf_counter()
     failed: list[tuple[float, float]] = []
@@ -196,6 +200,8 @@ def run_explore(cfg: ExploreConfig, on_progress: Callable[[str], None] | None = 
         image = render_map(grid, pose=robot.pose(), trajectory=trajectory, title=f"{plan.name}: exploration")
         map_png = out / "map.png"
         save_png(image, map_png)
+        # The grid itself, for scripts and tests (nav_msgs/OccupancyGrid conventions: row 0 is south).
+        np.savez_compressed(out / "map.npz", data=grid.data, resolution=grid.resolution, origin=np.array(grid.origin))
         result = ExploreResult(
             sim_time=robot.clock(),
             wall_time=wall,
