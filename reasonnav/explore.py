@@ -125,8 +125,8 @@ def run_explore(cfg: ExploreConfig, on_progress: Callable[[str], None] | None = 
     robot = SimRobot(plan, sim_cfg, seed=cfg.seed)
     out = Path(cfg.out_dir)
     log = JsonlLog(out / "explore.jsonl")
-    log.write("start", config={k: v for k, v in asdict(cfg).items() if k not in ("world", "sim_config")}, world=plan.name,
-              pose=robot.pose().as_tuple())
+    settings = {k: v for k, v in asdict(cfg).items() if k not in ("world", "sim_config")}
+    log.write("start", config=settings, world=plan.name, pose=robot.pose().as_tuple())
     wall0 = time.perf_counter()
     failed: list[tuple[float, float]] = []
     trajectory: list[tuple[float, float]] = []
