@@ -59,7 +59,8 @@ def sim_process() -> Any:
 @pytest.fixture(scope="module")
 def robot(sim_process: Any) -> Any:
     ensure_init()
-    r = RosRobot(node_name="test_agent", use_sim_time=True)
+    # Generous capture timeout: a loaded 2-core CI machine can take seconds to render and ship 960x720.
+    r = RosRobot(node_name="test_agent", use_sim_time=True, parameters={"capture_timeout": 20.0})
     try:
         r.wait_for_topics(timeout=30.0)
         yield r
