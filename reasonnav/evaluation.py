@@ -336,7 +336,10 @@ def run_suite(
     if executor == "ray":
         import ray  # optional extra: reasonnav[ray]
 
-        ray.init(address=address, ignore_reinit_error=True, log_to_driver=False)
+        if address is None:  # a local Ray instance on this machine, sized like the local executor
+            ray.init(num_cpus=max(1, workers), include_dashboard=False, ignore_reinit_error=True, log_to_driver=False)
+        else:
+            ray.init(address=address, ignore_reinit_error=True, log_to_driver=False)
         remote = ray.remote(_run_one_args)
         pending = [remote.remote(j) for j in jobs]
         while pending:

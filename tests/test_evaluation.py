@@ -147,3 +147,17 @@ def test_small_suite_end_to_end(tmp_path: Path) -> None:
     assert "Success Rate" in paths["markdown"].read_text()
     assert paths["success_png"].exists()
     assert (out / "full" / "ok" / "result.json").exists()
+
+
+def test_ray_executor_runs_episodes_on_a_local_ray_instance(tmp_path: Path) -> None:
+    ray = pytest.importorskip("ray", reason="the Ray path needs the optional extra reasonnav[ray]")
+    suite_file = tmp_path / "s.yaml"
+    suite_file.write_text("name: s\ntasks:\n  - {id: near, world: small, goal: '101', time_limit: 120}\n")
+    try:
+        records = run_suite(load_suite(suite_file), ["full"], out_dir=tmp_path / "bench", workers=1,
+                            executor="ray", progress=False)
+    finally:
+        ray.shutdown()
+    (rec,) = records
+    assert rec.task == "near" and rec.success
+    assert (tmp_path / "bench" / "full" / "near" / "result.json").exists()
