@@ -161,3 +161,40 @@ def test_cardinal_parsing():
     assert [(x.cardinal, x.distance) for x in legs] == [("North-East", 12.0), ("West", None)]
     assert all(c in CARDINALS for c in [x.cardinal for x in legs])
     assert math.isclose(12.0, legs[0].distance)
+
+
+def _door(i, x, y, number, normal, visited=True):
+    d = lm(i, DOOR, x, y, visited=visited, label=number)
+    d.normal = normal
+    return d
+
+
+def test_doors_facing_each_other_across_a_corridor_give_no_gradient():
+    # 3007 on the west wall (facing East) and 3008 opposite (facing West): interleaved numbers, no
+    # pattern along x. The reasoner must not extrapolate across the corridor.
+    lms = [
+        _door(0, 18.0, 10.0, "3007", 0.0),
+        _door(1, 20.4, 10.0, "3008", math.pi),
+        lm(2, FRONTIER, 19.2, 30.0),
+        lm(3, FRONTIER, 80.0, 10.0),
+    ]
+    d = SymbolicReasoner().choose("Room 3037", Snapshot(lms, robot=Pose2D(19.2, 10.0), floor=3))
+    assert d.rule != "gradient"
+
+
+def test_same_wall_doors_still_give_a_gradient():
+    lms = [
+        _door(0, 10.0, 0.0, "3010", math.pi / 2),
+        _door(1, 14.0, 0.0, "3012", math.pi / 2),
+        lm(2, FRONTIER, 40.0, 1.0),
+        lm(3, FRONTIER, -5.0, 1.0),
+    ]
+    d = SymbolicReasoner().choose("Room 3020", Snapshot(lms, robot=Pose2D(12.0, 1.0), floor=3))
+    assert d.rule == "gradient" and d.index == 2
+
+
+def test_reads_a_nearby_sign_before_following_a_vague_note():
+    person = lm(0, PERSON, 0.0, 0.0, visited=True, note="Note: Go South; it is room 3037.")
+    lms = [person, lm(1, SIGN, 4.0, 1.0), lm(2, FRONTIER, 0.0, -10.0), lm(3, DOOR, 3.0, -1.0)]
+    d = SymbolicReasoner().choose("Room 3037", Snapshot(lms, robot=Pose2D(1.0, 0.0), floor=3))
+    assert d.index == 1 and d.rule == "read_sign"

@@ -296,6 +296,20 @@ def _in_cone(
     return abs(wrap_angle(_bearing(origin, xy) - yaw)) <= half_angle
 
 
+def _same_wall(a: Landmark, b: Landmark, max_offset: float = 1.0) -> bool:
+    """Whether two doors sit on the same wall: parallel normals and side by side along the wall.
+
+    Doors facing each other across a corridor (odd / even sides) carry interleaved numbers, and a
+    "gradient" between them points across the corridor, not along it.
+    """
+    if a.normal is None or b.normal is None:
+        return True
+    if abs(wrap_angle(a.normal - b.normal)) > math.radians(30.0):
+        return False
+    dx, dy = b.xy[0] - a.xy[0], b.xy[1] - a.xy[1]
+    return abs(dx * math.cos(a.normal) + dy * math.sin(a.normal)) <= max_offset
+
+
 def _door_number(lm: Landmark) -> RoomNumber | None:
     label = lm.info.get("label")
     if label in (None, "", -1, -2, "-1", "-2"):
@@ -311,7 +325,10 @@ class SymbolicReasoner:
         sign_radius: metres; an unvisited sign this close is read when nothing is known.
         sign_cone: half-angle (radians) of the cone around a sign row's direction.
         note_cone: half-angle (radians) of the cone around a note's first direction.
-        max_extrapolation: metres; cap on how far beyond the known doors the target is predicted.
+        max_extrapolation: metres; a target predicted farther than this along a corridor's numbering is
+            taken as not on that corridor (the rule does not apply).
+        min_gradient: numbers per metre below which two doors give no usable pattern.
+        max_gradient: numbers per metre above which two doors are not one run of numbers.
     """
 
     def __init__(
@@ -320,13 +337,17 @@ class SymbolicReasoner:
         sign_radius: float = 10.0,
         sign_cone: float = math.radians(60.0),
         note_cone: float = math.radians(60.0),
-        max_extrapolation: float = 60.0,
+        max_extrapolation: float = 40.0,
+        min_gradient: float = 0.05,
+        max_gradient: float = 1.5,
     ) -> None:
         self.ask_radius = ask_radius
         self.sign_radius = sign_radius
         self.sign_cone = sign_cone
         self.note_cone = note_cone
         self.max_extrapolation = max_extrapolation
+        self.min_gradient = min_gradient
+        self.max_gradient = max_gradient
         self._grid: OccupancyGrid | None = None
         self._robot: Pose2D | None = None
         self._target_floor: int | None = None
@@ -415,6 +436,21 @@ class SymbolicReasoner:
                     reasons.append(f"Sign {sign_i} lists {text} to the {cardinal}")
                 else:
                     reasons.append(f"Sign {sign_i} lists {text} to the {cardinal} but nothing unvisited lies that way")
+
+        # 2b. No sign has spoken yet: read one nearby before following weaker cues (the paper's
+        # prompt: "going to directions signs to narrow down regions").
+        if rule == "nearest" and not any(lm.category == SIGN and lm.visited for lm in lms):
+            near_signs = [
+                i for i in unvisited if lms[i].category == SIGN and robot.distance_to(lms[i].xy) <= self.sign_radius
+            ]
+            if near_signs:
+                i = nearest(near_signs)
+                return Decision(
+                    i,
+                    f"I am looking for {name}; no sign has been read yet and landmark {i} is an unvisited "
+                    f"directions sign nearby, so I read it to narrow down the region. Chosen landmark: [{i}]",
+                    "read_sign",
+                )
 
         # 3. Door-number gradient.
         if goal is not None:
@@ -536,15 +572,25 @@ class SymbolicReasoner:
             if len(group) < 2:
                 continue
             anchor, an = min(group, key=lambda d: robot.distance_to(d[0].xy))
-            partners = [d for d in group if d[1].number != an.number and 1.0 <= math.dist(d[0].xy, anchor.xy) <= 25.0]
+            partners = [
+                d
+                for d in group
+                if d[1].number != an.number
+                and 1.0 <= math.dist(d[0].xy, anchor.xy) <= 25.0
+                and _same_wall(anchor, d[0])
+            ]
             if not partners:
                 continue
             partner, pn = min(partners, key=lambda d: math.dist(d[0].xy, anchor.xy))
             sep = math.dist(partner.xy, anchor.xy)
             grad = (pn.number - an.number) / sep  # numbers per metre from anchor to partner
+            # Doors 3-6 m apart differ by 1-2: a "gradient" far off that is two zones, not a pattern.
+            if not self.min_gradient <= abs(grad) <= self.max_gradient:
+                continue
             ux, uy = (partner.xy[0] - anchor.xy[0]) / sep, (partner.xy[1] - anchor.xy[1]) / sep
             along = (goal.number - an.number) / grad
-            along = float(np.clip(along, -self.max_extrapolation, self.max_extrapolation))
+            if abs(along) > self.max_extrapolation:
+                continue  # the target is not along this corridor's numbering
             spot = (anchor.xy[0] + ux * along, anchor.xy[1] + uy * along)
             return spot, (str(an), str(pn)), grad
         return None
