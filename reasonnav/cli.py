@@ -102,6 +102,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
     )
     if args.start:
         kwargs["start"] = _parse_start(args.start, args.world)
+    if args.backend == "openai":
+        kwargs["backend_config"] = _openai_config(args)
     cfg = EpisodeConfig(**kwargs)
     res = run_episode(cfg, on_progress=None if args.quiet else _progress)
     verdict = "SUCCESS" if res.success else f"FAILURE ({res.failure_reason})"
@@ -111,6 +113,26 @@ def _cmd_run(args: argparse.Namespace) -> int:
     )
     print(f"log: {res.log_path}\nmap: {res.map_png}")
     return 0 if res.success else 1
+
+
+def _openai_config(args: argparse.Namespace) -> dict[str, object]:
+    """Server, model and record/replay settings for the OpenAI-compatible backend (key from the env)."""
+    import os
+
+    base_url = args.base_url or os.environ.get("REASONNAV_BASE_URL") or "https://api.openai.com/v1"
+    has_key = bool(os.environ.get("OPENAI_API_KEY") or os.environ.get("REASONNAV_API_KEY"))
+    replaying = args.vlm_cache and args.vlm_cache_mode == "replay"
+    if "api.openai.com" in base_url and not has_key and not replaying:
+        raise CliError(
+            "--backend openai needs an API key: set OPENAI_API_KEY (or REASONNAV_API_KEY), or point --base-url "
+            "at a local OpenAI-compatible server (vLLM, Ollama, llama.cpp), or replay a recording with "
+            "--vlm-cache FILE --vlm-cache-mode replay"
+        )
+    cfg: dict[str, object] = {"base_url": base_url, "model": args.model or os.environ.get("REASONNAV_MODEL", "gpt-4.1")}
+    if args.vlm_cache:
+        cfg["cache_path"] = args.vlm_cache
+        cfg["cache_mode"] = args.vlm_cache_mode
+    return cfg
 
 
 def _parse_start(text: str, world: str) -> object:
@@ -183,6 +205,12 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--ablation", default="full",
                    choices=["full", "no-signs-people", "no-map-image", "no-json", "closest", "random"],
                    help="the paper's ablations (default: full)")
+    r.add_argument("--base-url", help="OpenAI-compatible server, e.g. http://localhost:8000/v1 (default: "
+                   "$REASONNAV_BASE_URL or OpenAI); the key comes from $OPENAI_API_KEY / $REASONNAV_API_KEY")
+    r.add_argument("--model", help="model name for --backend openai (default: $REASONNAV_MODEL or gpt-4.1)")
+    r.add_argument("--vlm-cache", help="JSONL file recording the VLM's answers (replay it offline later)")
+    r.add_argument("--vlm-cache-mode", default="record", choices=["record", "replay"],
+                   help="record answers to --vlm-cache, or replay them without a server (default: record)")
     r.add_argument("--seed", type=int, default=0, help="seed for noise, detector errors and NPC wording")
     r.add_argument("--time-limit", type=float, default=900.0, help="simulated seconds (default: 900, the paper's)")
     r.add_argument("--detector", default="default", choices=["default", "ideal"],

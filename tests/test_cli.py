@@ -51,3 +51,12 @@ def test_bad_start_pose() -> None:
 def test_world_validate_builtin(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["world", "validate", "hospital"]) == 0
     assert "valid" in capsys.readouterr().out
+
+
+def test_openai_backend_without_a_key_is_a_clear_error(monkeypatch: pytest.MonkeyPatch,
+                                                      capsys: pytest.CaptureFixture[str]) -> None:
+    monkeypatch.delenv("OPENAI_API_KEY", raising=False)
+    monkeypatch.delenv("REASONNAV_API_KEY", raising=False)
+    monkeypatch.delenv("REASONNAV_BASE_URL", raising=False)
+    assert main(["run", "--world", "small", "--backend", "openai", "--quiet"]) == 2
+    assert "OPENAI_API_KEY" in capsys.readouterr().err
