@@ -437,20 +437,26 @@ class SymbolicReasoner:
                 else:
                     reasons.append(f"Sign {sign_i} lists {text} to the {cardinal} but nothing unvisited lies that way")
 
+        def read_nearby_sign(why: str) -> Decision | None:
+            signs = [
+                i for i in unvisited if lms[i].category == SIGN and robot.distance_to(lms[i].xy) <= self.sign_radius
+            ]
+            if not signs:
+                return None
+            i = nearest(signs)
+            return Decision(
+                i,
+                f"I am looking for {name} and {why}; landmark {i} is an unvisited directions sign nearby, so I "
+                f"read it to narrow down the region. Chosen landmark: [{i}]",
+                "read_sign",
+            )
+
         # 2b. No sign has spoken yet: read one nearby before following weaker cues (the paper's
         # prompt: "going to directions signs to narrow down regions").
         if rule == "nearest" and not any(lm.category == SIGN and lm.visited for lm in lms):
-            near_signs = [
-                i for i in unvisited if lms[i].category == SIGN and robot.distance_to(lms[i].xy) <= self.sign_radius
-            ]
-            if near_signs:
-                i = nearest(near_signs)
-                return Decision(
-                    i,
-                    f"I am looking for {name}; no sign has been read yet and landmark {i} is an unvisited "
-                    f"directions sign nearby, so I read it to narrow down the region. Chosen landmark: [{i}]",
-                    "read_sign",
-                )
+            decision = read_nearby_sign("no sign has been read yet")
+            if decision is not None:
+                return decision
 
         # 3. Door-number gradient.
         if goal is not None:
@@ -508,17 +514,9 @@ class SymbolicReasoner:
                     f"person nearby, so I ask for directions. Chosen landmark: [{i}]",
                     "ask",
                 )
-            signs = [
-                i for i in unvisited if lms[i].category == SIGN and robot.distance_to(lms[i].xy) <= self.sign_radius
-            ]
-            if signs:
-                i = nearest(signs)
-                return Decision(
-                    i,
-                    f"I am looking for {name} and know nothing about where it is; landmark {i} is an unvisited "
-                    f"directions sign nearby, so I read it. Chosen landmark: [{i}]",
-                    "read_sign",
-                )
+            decision = read_nearby_sign("know nothing about where it is")
+            if decision is not None:
+                return decision
 
         # 6. Nearest in the pool (doors / frontiers first).
         preferred = [i for i in pool if lms[i].category in (DOOR, FRONTIER)] or pool
