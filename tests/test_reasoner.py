@@ -198,3 +198,12 @@ def test_reads_a_nearby_sign_before_following_a_vague_note():
     lms = [person, lm(1, SIGN, 4.0, 1.0), lm(2, FRONTIER, 0.0, -10.0), lm(3, DOOR, 3.0, -1.0)]
     d = SymbolicReasoner().choose("Room 3037", Snapshot(lms, robot=Pose2D(1.0, 0.0), floor=3))
     assert d.index == 1 and d.rule == "read_sign"
+
+
+def test_a_note_with_distances_sharpens_a_sign_direction():
+    # The sign says East for the target's range; the person said how far East and which way to turn.
+    sign = lm(0, SIGN, 0.0, 0.0, visited=True, directions={**empty_directions(), "East": ["3025-3041"]})
+    person = lm(1, PERSON, 1.0, 0.0, visited=True, note="Note: Go East about 50 m, then South about 15 m.")
+    lms = [sign, person, lm(2, FRONTIER, 6.0, 3.0), lm(3, FRONTIER, 30.0, 0.0), lm(4, FRONTIER, 48.0, -5.0)]
+    d = SymbolicReasoner().choose("Room 3027", Snapshot(lms, robot=Pose2D(2.0, 0.0), floor=3))
+    assert d.index == 4 and d.rule == "note"

@@ -335,7 +335,7 @@ class SymbolicReasoner:
         self,
         ask_radius: float = 8.0,
         sign_radius: float = 10.0,
-        sign_cone: float = math.radians(60.0),
+        sign_cone: float = math.radians(35.0),
         note_cone: float = math.radians(60.0),
         max_extrapolation: float = 40.0,
         min_gradient: float = 0.05,
@@ -474,14 +474,14 @@ class SymbolicReasoner:
                     i, f"I am looking for {name}. " + "; ".join(reasons) + f". Chosen landmark: [{i}]", "gradient"
                 )
 
-        # 4. People's notes.
-        if rule == "nearest":
+        # 4. People's notes (also within a sign's direction: a note with distances is the sharper cue).
+        if rule in ("nearest", "sign"):
             note_hit = self._note_direction(lms)
             if note_hit is not None:
                 person_i, legs, note = note_hit
                 origin = lms[person_i].xy
                 yaw = cardinal_to_yaw(legs[0].cardinal)
-                cone = [i for i in base if _in_cone(origin, yaw, lms[i].xy, self.note_cone)]
+                cone = [i for i in pool if _in_cone(origin, yaw, lms[i].xy, self.note_cone)]
                 if cone:
                     pool = cone
                     rule = "note"
