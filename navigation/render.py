@@ -20,9 +20,10 @@ from reasonnav.types import OccupancyGrid, Pose2D
 MARGIN = 24  # pixels of border on every side (cardinal letters)
 TITLE_BAND = 20  # extra pixels above the top border, always reserved so the layout never moves
 
-FREE_RGB = (236, 236, 236)
-OCCUPIED_RGB = (40, 40, 40)
+FREE_RGB = (245, 245, 240)
+OCCUPIED_RGB = (25, 25, 25)
 UNKNOWN_RGB = (150, 150, 150)
+UNCERTAIN_RGB = (200, 200, 195)  # seen, but neither clearly free nor occupied yet
 BORDER_RGB = (255, 255, 255)
 PATH_RGB = (30, 100, 230)
 TRAJECTORY_RGB = (240, 140, 20)
@@ -53,6 +54,24 @@ def world_to_pixel(grid: OccupancyGrid, x: float, y: float, scale: int = 2) -> t
     u = MARGIN + fc * scale
     v = MARGIN + TITLE_BAND + (rows - fr) * scale
     return int(math.floor(u)), int(math.floor(v))
+
+
+def occupancy_rgb(grid: OccupancyGrid) -> np.ndarray:
+    """One RGB pixel per cell (row 0 = south), the palette every map picture shares.
+
+    Args:
+        grid: the occupancy grid.
+
+    Returns:
+        HxWx3 uint8: unknown grey, free near-white, occupied near-black, uncertain in between.
+    """
+    img = np.empty(grid.data.shape + (3,), np.uint8)
+    img[:] = UNKNOWN_RGB
+    img[grid.free_mask()] = FREE_RGB
+    occ = grid.occupied_mask()
+    img[occ] = OCCUPIED_RGB
+    img[(grid.data >= grid.FREE_THRESHOLD) & ~occ] = UNCERTAIN_RGB
+    return img
 
 
 def render_map(
@@ -88,11 +107,7 @@ def render_map(
     if not isinstance(scale, int) or scale < 1:
         raise RenderError(f"scale must be an integer >= 1, got {scale!r}")
     rows, cols = grid.shape
-    base = np.empty((rows, cols, 3), dtype=np.uint8)
-    base[:] = UNKNOWN_RGB
-    base[grid.free_mask()] = FREE_RGB
-    base[grid.occupied_mask()] = OCCUPIED_RGB
-    base = np.repeat(np.repeat(base[::-1], scale, axis=0), scale, axis=1)  # row 0 is south: flip
+    base = np.repeat(np.repeat(occupancy_rgb(grid)[::-1], scale, axis=0), scale, axis=1)  # row 0 is south: flip
 
     height = rows * scale + 2 * MARGIN + TITLE_BAND
     width = cols * scale + 2 * MARGIN

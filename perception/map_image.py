@@ -20,6 +20,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from reasonnav.navigation.render import UNKNOWN_RGB, occupancy_rgb
 from reasonnav.perception.landmarks import (
     DOOR,
     ELEVATOR,
@@ -32,9 +33,6 @@ from reasonnav.perception.landmarks import (
 )
 from reasonnav.types import OccupancyGrid
 
-UNKNOWN_RGB = (150, 150, 150)
-FREE_RGB = (245, 245, 240)
-OCCUPIED_RGB = (25, 25, 25)
 TRAJECTORY_RGB = (230, 40, 40)
 ROBOT_RGB = (220, 0, 0)
 VISITED_RGB = (120, 120, 120)
@@ -94,16 +92,6 @@ class _View:
         return np.hstack([m, t[:, None]])
 
 
-def _grid_rgb(grid: OccupancyGrid) -> np.ndarray:
-    img = np.empty(grid.data.shape + (3,), np.uint8)
-    img[:] = UNKNOWN_RGB
-    img[grid.free_mask()] = FREE_RGB
-    occ = grid.occupied_mask()
-    img[occ] = OCCUPIED_RGB
-    # Cells seen but neither clearly free nor occupied: in between.
-    mid = (grid.data >= grid.FREE_THRESHOLD) & ~occ
-    img[mid] = (200, 200, 195)
-    return img
 
 
 def _extent_points(grid: OccupancyGrid, snapshot: Snapshot, trajectory: Sequence[Sequence[float]] | None) -> np.ndarray:
@@ -200,7 +188,7 @@ def _render(grid: OccupancyGrid, snapshot: Snapshot, size: int, trajectory: Sequ
     ox, oy = grid.origin
     cell_to_world = np.array([[res, 0.0, ox + 0.5 * res], [0.0, res, oy + 0.5 * res], [0.0, 0.0, 1.0]])
     m = view.affine() @ cell_to_world
-    img = cv2.warpAffine(_grid_rgb(grid), m, (size, size), flags=cv2.INTER_NEAREST,
+    img = cv2.warpAffine(occupancy_rgb(grid), m, (size, size), flags=cv2.INTER_NEAREST,
                          borderMode=cv2.BORDER_CONSTANT, borderValue=UNKNOWN_RGB)
     font = size / 1400.0
     if trajectory is not None and len(trajectory) >= 2:
