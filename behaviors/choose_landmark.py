@@ -109,6 +109,10 @@ class ChooseLandmark(RobotBehaviour):
                 path.parent.mkdir(parents=True, exist_ok=True)
                 save_png(self.image, path)
                 self.image_path = str(path)
+        # A backend that reasons over the robot's own map (the offline reasoner's path distances).
+        give_context = getattr(self.backend, "set_context", None)
+        if callable(give_context):
+            give_context(grid=self.robot.occupancy(), robot=self.robot.pose())
         self._ask(self.backend)
 
     def _ask(self, backend: Any) -> None:

@@ -480,6 +480,27 @@ class SimRobot:
                 best = min(best, float(pt[8]))
         return best
 
+    def _slide(self, dx: float, dy: float, margin: float = 0.02) -> tuple[float, float] | None:
+        """The motion (dx, dy) less its part into whatever the robot touches now, or None."""
+        p.resetBasePositionAndOrientation(self.body, self._body_pos(self._truth), (0, 0, 0, 1),
+                                          physicsClientId=self.client)
+        normals = []
+        for body in self.world.obstacles.get(self._level, []):
+            for pt in p.getClosestPoints(self.body, body, margin, physicsClientId=self.client):
+                n = np.array(pt[7][:2], dtype=float)  # contact normal on the obstacle, towards the robot
+                if float(np.linalg.norm(n)) > 1e-6:
+                    normals.append(n / np.linalg.norm(n))
+        if not normals:
+            return None
+        d = np.array([dx, dy], dtype=float)
+        for n in normals:
+            into = float(d @ n)
+            if into < 0:
+                d = d - into * n
+        if float(np.linalg.norm(d)) < 1e-6:
+            return None
+        return float(d[0]), float(d[1])
+
     def _car_of_robot(self) -> str | None:
         if self.elevators is None:
             return None
@@ -546,6 +567,19 @@ class SimRobot:
         if abs(dx) + abs(dy) > 0:
             cur_pen = self._penetration(self._truth)
             new_pen = self._penetration(new)
+            if new_pen < -1e-3 and new_pen < cur_pen - 1e-6:
+                # Touching something: slide along it (drop the part of the motion into the contact),
+                # as a round base brushing a door jamb does, instead of wedging there.
+                slid = self._slide(dx, dy)
+                if slid is not None:
+                    cand = np.array([self._truth[0] + slid[0], self._truth[1] + slid[1], new[2]])
+                    pen = self._penetration(cand)
+                    if pen >= -1e-3 or pen >= cur_pen - 1e-6:
+                        scale = math.hypot(*slid) / max(math.hypot(dx, dy), 1e-9)
+                        dx, dy = slid
+                        vx, vy = vx * scale, vy * scale
+                        new = cand
+                        new_pen = pen
             if new_pen < -1e-3 and new_pen < cur_pen - 1e-6:
                 # Blocked: no translation, the base stops (rotation of a round base is always free).
                 new = np.array([self._truth[0], self._truth[1], new[2]])

@@ -147,3 +147,21 @@ def test_ablations_reach_the_decision():
         assert seen[0][0] is not None and seen[0][1] is False
     finally:
         h.close()
+
+
+def test_the_backend_gets_the_robots_own_map_and_pose():
+    class ContextBackend(ScriptedIndexBackend):
+        def set_context(self, **context):
+            self.context = context
+            self.inner.set_context(**context)
+
+    h = SimHarness("small", start=(6.0, 1.2, 0.0), goal="103")
+    try:
+        h.look(2.0)
+        h.backend = ContextBackend([])
+        assert h.run(ChooseLandmark(), max_time=10.0) == Status.SUCCESS
+        grid, pose = h.backend.context["grid"], h.backend.context["robot"]
+        assert grid.shape == h.robot.occupancy().shape and grid.free_mask().any()
+        assert abs(pose.x - h.robot.pose().x) < 0.5
+    finally:
+        h.close()

@@ -207,3 +207,97 @@ def test_a_note_with_distances_sharpens_a_sign_direction():
     lms = [sign, person, lm(2, FRONTIER, 6.0, 3.0), lm(3, FRONTIER, 30.0, 0.0), lm(4, FRONTIER, 48.0, -5.0)]
     d = SymbolicReasoner().choose("Room 3027", Snapshot(lms, robot=Pose2D(2.0, 0.0), floor=3))
     assert d.index == 4 and d.rule == "note"
+
+
+def _east_sign(span: str = "3025-3041"):
+    return lm(0, SIGN, 0.0, 2.2, visited=True, directions={**empty_directions(), "East": [span]})
+
+
+def test_following_a_sign_skips_doors_whose_numbers_are_out_of_range():
+    # Door 3021 (read) is below 3025-3041: the robot skips ahead along the corridor instead of
+    # reading the next door or entering the room beside it.
+    lms = [
+        _east_sign(),
+        _door(1, 6.0, -0.2, "3021", math.pi / 2),
+        lm(2, DOOR, 9.0, 2.6),
+        lm(3, FRONTIER, 7.0, -2.0),
+        lm(4, FRONTIER, 17.0, 1.2),
+        lm(5, FRONTIER, 30.0, 1.2),
+    ]
+    d = SymbolicReasoner().choose("Room 3037", Snapshot(lms, robot=Pose2D(6.0, 1.2), floor=3))
+    assert d.index == 4 and d.rule == "sign"
+    assert "outside 3025-3041" in d.reasoning
+
+
+def test_following_a_sign_reads_doors_inside_the_range():
+    lms = [
+        _east_sign(),
+        _door(1, 6.0, -0.2, "3026", math.pi / 2),
+        lm(2, DOOR, 9.0, 2.6),
+        lm(3, FRONTIER, 17.0, 1.2),
+    ]
+    d = SymbolicReasoner().choose("Room 3037", Snapshot(lms, robot=Pose2D(6.0, 1.2), floor=3))
+    assert d.index == 2 and "within 3025-3041" in d.reasoning
+
+
+def test_following_a_sign_reads_a_door_when_none_read_nearby():
+    lms = [_east_sign(), lm(1, DOOR, 5.0, 2.6), lm(2, FRONTIER, 11.0, 1.2), lm(3, FRONTIER, 2.0, 6.0)]
+    d = SymbolicReasoner().choose("Room 3037", Snapshot(lms, robot=Pose2D(1.0, 1.2), floor=3))
+    assert d.index == 1
+
+
+def test_a_sign_further_along_is_read():
+    lms = [_east_sign(), lm(1, SIGN, 8.0, 2.2), lm(2, FRONTIER, 11.0, 1.2), lm(3, SIGN, -6.0, 2.2)]
+    d = SymbolicReasoner().choose("Room 3037", Snapshot(lms, robot=Pose2D(3.0, 1.2), floor=3))
+    assert d.index == 1 and d.rule == "read_sign"
+
+
+def test_a_vague_note_does_not_override_a_sign():
+    person = lm(1, PERSON, 0.0, 8.0, visited=True, note="Note: Go South; it is room 3037.")
+    lms = [
+        _east_sign(),
+        person,
+        _door(2, 2.0, -0.2, "3021", math.pi / 2),
+        lm(3, FRONTIER, 3.0, -3.0),
+        lm(4, FRONTIER, 12.0, 1.2),
+    ]
+    d = SymbolicReasoner().choose("Room 3037", Snapshot(lms, robot=Pose2D(2.0, 1.2), floor=3))
+    assert d.index == 4 and d.rule == "sign"
+
+
+def test_a_vague_note_used_up_falls_back_to_asking():
+    # "Go South" from the person, and the robot is already past everything South of them.
+    person = lm(0, PERSON, 0.0, 10.0, visited=True, note="Note: Go South; it is room 3037.")
+    lms = [person, lm(1, PERSON, 2.0, 0.0), lm(2, FRONTIER, 8.0, 14.0)]
+    d = SymbolicReasoner().choose("Room 3037", Snapshot(lms, robot=Pose2D(0.0, 0.0), floor=3))
+    assert d.index == 1 and d.rule == "ask"
+
+
+def test_a_gradient_prediction_checked_on_the_ground_is_dropped():
+    # 3019 and 3020 on one wall point East for 3022, but the robot stands at that spot and nothing
+    # is left there: the prediction failed and the sign's direction is followed instead.
+    lms = [
+        lm(0, SIGN, 30.0, 2.2, visited=True, directions={**empty_directions(), "West": ["3017-3024"]}),
+        _door(1, 12.0, 2.6, "3019", -math.pi / 2),
+        _door(2, 18.0, 2.6, "3020", -math.pi / 2),
+        lm(3, FRONTIER, 4.0, 1.2),
+        lm(4, DOOR, 10.0, -0.2),
+    ]
+    snap = Snapshot(lms, robot=Pose2D(28.0, 1.2), floor=3)
+    d = SymbolicReasoner().choose("Room 3022", snap)
+    assert d.rule != "gradient"
+    # Far from the spot, the same doors do predict it.
+    snap2 = Snapshot(lms + [lm(5, FRONTIER, 29.0, 1.2)], robot=Pose2D(12.0, 1.2), floor=3)
+    assert SymbolicReasoner().choose("Room 3022", snap2).rule == "gradient"
+
+
+def test_the_latest_sign_of_a_chain_is_followed_wherever_the_robot_stands():
+    # S1 says East for 3005-3016; S2, East of S1 at the wing's T, says North. In the wing the robot
+    # may be nearer S1, but S1 pointed at S2, so S2's North is what holds.
+    dirs1 = {**empty_directions(), "East": ["3005-3016 Consultation"]}
+    dirs2 = {**empty_directions(), "North": ["3005-3016 Consultation"]}
+    s1 = lm(0, SIGN, 12.4, 2.25, visited=True, directions=dirs1)
+    s2 = lm(1, SIGN, 19.2, 0.15, visited=True, directions=dirs2)
+    lms = [s1, s2, lm(2, FRONTIER, 19.0, 14.0), lm(3, FRONTIER, 26.0, 1.2), lm(4, DOOR, 17.8, 4.0)]
+    d = SymbolicReasoner().choose("Room 3015", Snapshot(lms, robot=Pose2D(16.0, 3.0), floor=3))
+    assert "Sign 1" in d.reasoning and d.index in (2, 4)

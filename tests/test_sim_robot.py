@@ -180,3 +180,17 @@ def test_navigate_to_on_own_map():
     assert r.navigation_status().state == NavState.SUCCEEDED
     assert r.truth_pose().distance_to((6.0, 1.2)) < 0.5
     r.close()
+
+
+def test_brushing_a_door_jamb_slides_past_instead_of_wedging():
+    # Leaving room 101 diagonally (South-West) through its door (x 2.5-3.5): the base meets the
+    # western jamb, slides along it and comes out into the corridor, never inside a wall.
+    r = _robot(start=Start(floor=1, x=2.85, y=2.75, yaw=-135.0))
+    r.drive(0.4, 0.0, 0.0)
+    for _ in range(60):
+        r.spin_once(0.1)
+        t = r.truth_pose()
+        assert r.world.is_free(t.x, t.y, 1, clearance=0.29)
+    t = r.truth_pose()
+    assert t.y < 2.0, f"wedged in the doorway at {t}"
+    r.close()

@@ -118,6 +118,26 @@ def text_mentions(text: str, target: RoomNumber) -> bool:
     return False
 
 
+def row_span(text: str, target: RoomNumber) -> tuple[int, int] | None:
+    """The (low, high) numbers of the range in a sign row that covers the target (or (n, n))."""
+    s = str(text)
+    spans: list[tuple[int, int]] = []
+    for m in _RANGE_RE.finditer(s):
+        spans.append(m.span())
+        p1, n1, p2, n2 = m.group(1).upper(), int(m.group(2)), m.group(3).upper(), int(m.group(4))
+        if (p1 and p2 and p1 != p2) or (p1 or p2) != target.prefix:
+            continue
+        lo, hi = min(n1, n2), max(n1, n2)
+        if lo <= target.number <= hi:
+            return lo, hi
+    for m in _SINGLE_RE.finditer(s):
+        if any(a <= m.start() < b for a, b in spans):
+            continue
+        if m.group(1).upper() == target.prefix and int(m.group(2)) == target.number:
+            return target.number, target.number
+    return None
+
+
 # ----------------------------------------------------------------------------------------------
 # Notes in cardinal directions
 # ----------------------------------------------------------------------------------------------
@@ -202,7 +222,7 @@ class PathDistances:
     obstacles (doors in a wall, people) are looked up at the nearest traversable cell.
     """
 
-    def __init__(self, grid: OccupancyGrid, start: tuple[float, float], cell: float = 0.25, max_cells: int = 240):
+    def __init__(self, grid: OccupancyGrid, start: tuple[float, float], cell: float = 0.25, max_cells: int = 480):
         from scipy import ndimage
 
         res = grid.resolution
@@ -284,6 +304,25 @@ class Decision:
     rule: str
 
 
+@dataclass
+class _Heading:
+    """A direction to follow: from a sign (with the row's number range) or from a person's note."""
+
+    origin: tuple[float, float]
+    yaw: float
+    source: str
+    span: tuple[int, int] | None
+    what: str
+
+    def progress(self, xy: tuple[float, float]) -> float:
+        """Metres along the direction from its origin."""
+        return (xy[0] - self.origin[0]) * math.cos(self.yaw) + (xy[1] - self.origin[1]) * math.sin(self.yaw)
+
+    def lateral(self, xy: tuple[float, float]) -> float:
+        """Metres off the line through the origin along the direction."""
+        return abs(-(xy[0] - self.origin[0]) * math.sin(self.yaw) + (xy[1] - self.origin[1]) * math.cos(self.yaw))
+
+
 def _bearing(a: tuple[float, float], b: tuple[float, float]) -> float:
     return math.atan2(b[1] - a[1], b[0] - a[0])
 
@@ -329,6 +368,15 @@ class SymbolicReasoner:
             taken as not on that corridor (the rule does not apply).
         min_gradient: numbers per metre below which two doors give no usable pattern.
         max_gradient: numbers per metre above which two doors are not one run of numbers.
+        spot_radius: metres; a predicted spot the robot has checked (been near, or mapped) with no
+            candidate this close is a failed prediction and is dropped.
+        note_spot_radius: the same for the spot a note with distances describes.
+        corridor_band: metres off a direction's line that still count as along it (a corridor and
+            the doors on its walls, not the rooms behind them).
+        recalibrate: metres; with no read door this close the robot reads one to see the numbering.
+        read_radius: metres; the farthest door ahead read while reading doors one by one.
+        max_step: metres; the farthest step when skipping doors.
+        read_step: metres; the farthest step while reading doors and none is in reach.
     """
 
     def __init__(
@@ -340,6 +388,13 @@ class SymbolicReasoner:
         max_extrapolation: float = 40.0,
         min_gradient: float = 0.05,
         max_gradient: float = 1.5,
+        spot_radius: float = 6.0,
+        note_spot_radius: float = 12.0,
+        corridor_band: float = 3.0,
+        recalibrate: float = 12.0,
+        read_radius: float = 10.0,
+        max_step: float = 12.0,
+        read_step: float = 6.0,
     ) -> None:
         self.ask_radius = ask_radius
         self.sign_radius = sign_radius
@@ -348,6 +403,13 @@ class SymbolicReasoner:
         self.max_extrapolation = max_extrapolation
         self.min_gradient = min_gradient
         self.max_gradient = max_gradient
+        self.spot_radius = spot_radius
+        self.note_spot_radius = note_spot_radius
+        self.corridor_band = corridor_band
+        self.recalibrate = recalibrate
+        self.read_radius = read_radius
+        self.max_step = max_step
+        self.read_step = read_step
         self._grid: OccupancyGrid | None = None
         self._robot: Pose2D | None = None
         self._target_floor: int | None = None
@@ -419,6 +481,11 @@ class SymbolicReasoner:
         reasons: list[str] = []
         pool = base
         rule = "nearest"
+        heading: _Heading | None = None
+
+        def decide(i: int, rule_name: str) -> Decision:
+            text = f"I am looking for {name}. " + "; ".join(reasons) + f". Chosen landmark: [{i}]"
+            return Decision(i, text, rule_name)
 
         # 2. Signs listing the target.
         if goal is not None:
@@ -427,6 +494,7 @@ class SymbolicReasoner:
                 sign_i, cardinal, text = sign_hit
                 origin = lms[sign_i].xy
                 yaw = cardinal_to_yaw(cardinal)
+                heading = _Heading(origin, yaw, "sign", row_span(text, goal), f"the {cardinal} from sign {sign_i}")
                 cone = [i for i in base if _in_cone(origin, yaw, lms[i].xy, self.sign_cone)]
                 if not cone:
                     cone = [i for i in base if _in_cone(origin, yaw, lms[i].xy, math.pi / 2 - 1e-6)]
@@ -435,12 +503,15 @@ class SymbolicReasoner:
                     rule = "sign"
                     reasons.append(f"Sign {sign_i} lists {text} to the {cardinal}")
                 else:
+                    heading = None
                     reasons.append(f"Sign {sign_i} lists {text} to the {cardinal} but nothing unvisited lies that way")
 
-        def read_nearby_sign(why: str) -> Decision | None:
+        def read_nearby_sign(why: str, ahead_of: _Heading | None = None) -> Decision | None:
             signs = [
                 i for i in unvisited if lms[i].category == SIGN and robot.distance_to(lms[i].xy) <= self.sign_radius
             ]
+            if ahead_of is not None:
+                signs = [i for i in signs if ahead_of.progress(lms[i].xy) >= 2.0]
             if not signs:
                 return None
             i = nearest(signs)
@@ -451,30 +522,39 @@ class SymbolicReasoner:
                 "read_sign",
             )
 
-        # 2b. No sign has spoken yet: read one nearby before following weaker cues (the paper's
+        # 2b. No sign has told the way yet: read one nearby before following weaker cues (the paper's
         # prompt: "going to directions signs to narrow down regions").
-        if rule == "nearest" and not any(lm.category == SIGN and lm.visited for lm in lms):
-            decision = read_nearby_sign("no sign has been read yet")
+        if rule == "nearest":
+            told = goal is not None and heading is not None
+            if not told and (goal is not None or not any(lm.category == SIGN and lm.visited for lm in lms)):
+                decision = read_nearby_sign("no sign has told me the way yet")
+                if decision is not None:
+                    return decision
+        # 2c. Following a sign: a sign further along (at the next junction) refines the direction.
+        elif heading is not None:
+            decision = read_nearby_sign(f"I follow {heading.what}", ahead_of=heading)
             if decision is not None:
                 return decision
 
-        # 3. Door-number gradient.
+        # 3. Door-number gradient (a prediction already checked on the ground is dropped).
         if goal is not None:
-            spot = self._gradient_spot(goal, lms, robot)
-            if spot is not None:
-                (px, py), (a, b), grad = spot
+            for (px, py), (a, b), grad in self._gradient_spots(goal, lms, robot):
                 ranked = sorted(pool, key=lambda i: (math.hypot(lms[i].xy[0] - px, lms[i].xy[1] - py), i))
                 door_or_frontier = [i for i in ranked if lms[i].category in (DOOR, FRONTIER)] or ranked
+                if not door_or_frontier:
+                    break
                 i = door_or_frontier[0]
+                gap = math.hypot(lms[i].xy[0] - px, lms[i].xy[1] - py)
+                if gap > self.spot_radius and self._checked((px, py), robot):
+                    continue
                 reasons.append(
                     f"doors {a} and {b} change by {abs(grad):.1f} per metre, so {name} should be near "
                     f"({px:.1f}, {py:.1f}); landmark {i} is the unvisited {lms[i].category} closest to that spot"
                 )
-                return Decision(
-                    i, f"I am looking for {name}. " + "; ".join(reasons) + f". Chosen landmark: [{i}]", "gradient"
-                )
+                return decide(i, "gradient")
 
-        # 4. People's notes (also within a sign's direction: a note with distances is the sharper cue).
+        # 4. People's notes. A note with distances puts the target at a spot (sharpening a sign's
+        # direction); a vague note gives a direction only when no sign does ("signs take precedence").
         if rule in ("nearest", "sign"):
             note_hit = self._note_direction(lms)
             if note_hit is not None:
@@ -482,24 +562,39 @@ class SymbolicReasoner:
                 origin = lms[person_i].xy
                 yaw = cardinal_to_yaw(legs[0].cardinal)
                 cone = [i for i in pool if _in_cone(origin, yaw, lms[i].xy, self.note_cone)]
-                if cone:
-                    pool = cone
-                    rule = "note"
-                    if all(leg.distance is not None for leg in legs[:1]):
-                        px, py = origin
-                        for leg in legs:
-                            d = leg.distance if leg.distance is not None else 5.0
-                            ly = cardinal_to_yaw(leg.cardinal)
-                            px, py = px + d * math.cos(ly), py + d * math.sin(ly)
-                        i = min(pool, key=lambda j: (math.hypot(lms[j].xy[0] - px, lms[j].xy[1] - py), j))
+                if cone and legs[0].distance is not None:
+                    px, py = origin
+                    for leg in legs:
+                        d = leg.distance if leg.distance is not None else 5.0
+                        ly = cardinal_to_yaw(leg.cardinal)
+                        px, py = px + d * math.cos(ly), py + d * math.sin(ly)
+                    i = min(cone, key=lambda j: (math.hypot(lms[j].xy[0] - px, lms[j].xy[1] - py), j))
+                    gap = math.hypot(lms[i].xy[0] - px, lms[i].xy[1] - py)
+                    if gap <= self.note_spot_radius or not self._checked((px, py), robot):
                         reasons.append(
                             f"person {person_i} said: {note!r}, which puts the target near ({px:.1f}, {py:.1f}); "
                             f"landmark {i} is the unvisited {lms[i].category} closest to that spot"
                         )
-                        return Decision(
-                            i, f"I am looking for {name}. " + "; ".join(reasons) + f". Chosen landmark: [{i}]", "note"
-                        )
-                    reasons.append(f"person {person_i} said: {note!r}, so I go {legs[0].cardinal} from them")
+                        return decide(i, "note")
+                    reasons.append(f"person {person_i} said: {note!r}, but nothing is left near that spot")
+                elif cone and heading is None:
+                    heading = _Heading(origin, yaw, "note", None, f"the {legs[0].cardinal} from person {person_i}")
+                    if self._follow(heading, cone, lms, robot, goal, dist) is not None:
+                        pool = cone
+                        rule = "note"
+                        reasons.append(f"person {person_i} said: {note!r}, so I go {legs[0].cardinal} from them")
+                    else:
+                        heading = None
+                        reasons.append(f"person {person_i} said: {note!r}, and I have gone as far that way as I can")
+
+        # 4b. Follow the direction along the corridor: read a door to see where the numbering is,
+        # skip ahead while the numbers are out of the target's range (the paper's "skip doors").
+        if heading is not None:
+            hit = self._follow(heading, pool, lms, robot, goal, dist)
+            if hit is not None:
+                i, why = hit
+                reasons.append(why)
+                return decide(i, rule)
 
         # 5. Nothing known: ask a person nearby, or read a sign nearby.
         if rule == "nearest":
@@ -529,32 +624,125 @@ class SymbolicReasoner:
         else:
             tail = f"nothing points elsewhere, so landmark {i}, the {what}, is next"
         reasons.append(tail)
-        return Decision(i, f"I am looking for {name}. " + "; ".join(reasons) + f". Chosen landmark: [{i}]", rule)
+        return decide(i, rule)
+
+    def _checked(self, spot: tuple[float, float], robot: Pose2D) -> bool:
+        """Whether a predicted spot has been looked at: the robot is near it or the map knows it."""
+        if robot.distance_to(spot) <= self.spot_radius:
+            return True
+        if self._grid is None:
+            return False
+        r, c = self._grid.world_to_cell(*spot)
+        if not self._grid.in_bounds(r, c):
+            return False
+        return not bool(self._grid.unknown_mask()[r, c])
+
+    def _follow(
+        self,
+        heading: _Heading,
+        pool: list[int],
+        lms: list[Landmark],
+        robot: Pose2D,
+        goal: RoomNumber | None,
+        dist,
+    ) -> tuple[int, str] | None:
+        """The next door or frontier along a direction, or None when nothing lies ahead in it.
+
+        Candidates are doors and frontiers ahead of the robot within ``corridor_band`` metres of the
+        line from the direction's origin. With no door read within ``recalibrate`` metres, or the
+        nearest one read inside the target's range, the nearest door ahead is read; otherwise (the
+        numbers say the target is further on) the robot skips to the candidate that makes the most
+        progress within ``max_step`` metres.
+        """
+        rp = heading.progress((robot.x, robot.y))
+        ahead = [
+            i
+            for i in pool
+            if lms[i].category in (DOOR, FRONTIER)
+            and heading.progress(lms[i].xy) >= max(rp - 2.0, 0.3)
+            and heading.lateral(lms[i].xy) <= self.corridor_band
+        ]
+        if not ahead:
+            return None
+        read: list[tuple[float, RoomNumber]] = []
+        for lm in lms:
+            n = _door_number(lm) if lm.category == DOOR and lm.visited else None
+            if n is not None and (goal is None or n.prefix == goal.prefix):
+                d = robot.distance_to(lm.xy)
+                if d <= self.recalibrate:
+                    read.append((d, n))
+        last = min(read, key=lambda t: t[0])[1] if read else None
+        if last is None or goal is None:
+            reading = True
+            why = f"I follow {heading.what} and read the door numbers here"
+        else:
+            lo, hi = heading.span if heading.span is not None else (goal.number - 4, goal.number + 4)
+            reading = lo <= last.number <= hi
+            if reading:
+                why = f"I follow {heading.what}; door {last} is within {lo}-{hi}, so I read the doors one by one"
+            else:
+                why = f"I follow {heading.what}; door {last} is outside {lo}-{hi}, so I skip the doors here"
+        if reading:
+            doors = [i for i in ahead if lms[i].category == DOOR and robot.distance_to(lms[i].xy) <= self.read_radius]
+            if doors:
+                i = min(doors, key=lambda j: (dist(lms[j].xy), j))
+                return i, why + f"; landmark {i} is the nearest unread door ahead"
+        # While reading, short steps (the doors beside the corridor come into view one by one).
+        step = self.read_step if reading else self.max_step
+        within = [i for i in ahead if robot.distance_to(lms[i].xy) <= step]
+        if within:
+            i = max(within, key=lambda j: (heading.progress(lms[j].xy) - 0.5 * heading.lateral(lms[j].xy), -j))
+        else:
+            i = min(ahead, key=lambda j: (heading.progress(lms[j].xy), j))
+        return i, why + f"; landmark {i}, a {lms[i].category}, is the furthest step along that way"
 
     # -- rules -------------------------------------------------------------------------------
     def _sign_direction(self, goal: RoomNumber, lms: list[Landmark], robot: Pose2D) -> tuple[int, str, str] | None:
-        """(sign index, cardinal, row text) for the visited sign nearest the robot that lists the goal."""
-        best: tuple[float, int, str, str] | None = None
+        """(sign index, cardinal, row text) for the sign to follow now.
+
+        Among visited signs whose rows list the goal, one that points at another of them (the next
+        junction's sign, which the robot reached by following it) is superseded by it; of the signs
+        left, the one nearest the robot is followed. This keeps the robot on the latest sign of a
+        chain instead of flipping between two signs as its distance to each changes.
+        """
+        hits: list[tuple[int, str, str]] = []
         for i, lm in enumerate(lms):
             if lm.category != SIGN or not lm.visited:
                 continue
             directions = lm.info.get("directions") or {}
+            found = None
             for cardinal in CARDINALS:
                 for text in directions.get(cardinal, []) or []:
-                    if text_mentions(text, goal):
-                        d = robot.distance_to(lm.xy)
-                        if best is None or d < best[0]:
-                            best = (d, i, cardinal, str(text))
-        return None if best is None else best[1:]
+                    if found is None and text_mentions(text, goal):
+                        found = (i, cardinal, str(text))
+            if found is not None:
+                hits.append(found)
+        if not hits:
+            return None
 
-    def _gradient_spot(
-        self, goal: RoomNumber, lms: list[Landmark], robot: Pose2D
-    ) -> tuple[tuple[float, float], tuple[str, str], float] | None:
-        """Predicted target spot from two visited, numbered doors near the robot.
+        def superseded(hit: tuple[int, str, str]) -> bool:
+            h = _Heading(lms[hit[0]].xy, cardinal_to_yaw(hit[1]), "sign", None, "")
+            for other, _, _ in hits:
+                xy = lms[other].xy
+                if other != hit[0] and h.progress(xy) > 1.0 and (
+                    h.lateral(xy) <= self.corridor_band or _in_cone(h.origin, h.yaw, xy, self.sign_cone)
+                ):
+                    return True
+            return False
 
-        The anchor is the numbered door nearest the robot; its partner is the nearest other numbered
-        door (same prefix, different number, 1-25 m away), preferring doors with the target's parity
-        (odd and even numbers are often on opposite sides of a corridor).
+        current = [h for h in hits if not superseded(h)] or hits
+        return min(current, key=lambda h: (robot.distance_to(lms[h[0]].xy), h[0]))
+
+    def _gradient_spots(
+        self, goal: RoomNumber, lms: list[Landmark], robot: Pose2D, max_anchors: int = 3
+    ) -> list[tuple[tuple[float, float], tuple[str, str], float]]:
+        """Predicted target spots from pairs of visited, numbered doors near the robot, best first.
+
+        An anchor is a numbered door near the robot (nearest first); its partner is the nearest
+        other numbered door on the same wall (same prefix, different number, 1-25 m away). Doors with
+        the target's parity are paired first (odd and even numbers are often on opposite sides of a
+        corridor). A pair whose slope is implausible, or that puts the target more than
+        ``max_extrapolation`` metres away, gives no spot.
         """
         doors = []
         for lm in lms:
@@ -563,35 +751,40 @@ class SymbolicReasoner:
             n = _door_number(lm)
             if n is not None and n.prefix == goal.prefix:
                 doors.append((lm, n))
+        spots: list[tuple[tuple[float, float], tuple[str, str], float]] = []
+        seen: set[tuple[str, str]] = set()
         if len(doors) < 2:
-            return None
+            return spots
         same_parity = [d for d in doors if d[1].number % 2 == goal.number % 2]
         for group in (same_parity, doors):
             if len(group) < 2:
                 continue
-            anchor, an = min(group, key=lambda d: robot.distance_to(d[0].xy))
-            partners = [
-                d
-                for d in group
-                if d[1].number != an.number
-                and 1.0 <= math.dist(d[0].xy, anchor.xy) <= 25.0
-                and _same_wall(anchor, d[0])
-            ]
-            if not partners:
-                continue
-            partner, pn = min(partners, key=lambda d: math.dist(d[0].xy, anchor.xy))
-            sep = math.dist(partner.xy, anchor.xy)
-            grad = (pn.number - an.number) / sep  # numbers per metre from anchor to partner
-            # Doors 3-6 m apart differ by 1-2: a "gradient" far off that is two zones, not a pattern.
-            if not self.min_gradient <= abs(grad) <= self.max_gradient:
-                continue
-            ux, uy = (partner.xy[0] - anchor.xy[0]) / sep, (partner.xy[1] - anchor.xy[1]) / sep
-            along = (goal.number - an.number) / grad
-            if abs(along) > self.max_extrapolation:
-                continue  # the target is not along this corridor's numbering
-            spot = (anchor.xy[0] + ux * along, anchor.xy[1] + uy * along)
-            return spot, (str(an), str(pn)), grad
-        return None
+            for anchor, an in sorted(group, key=lambda d: robot.distance_to(d[0].xy))[:max_anchors]:
+                partners = [
+                    d
+                    for d in group
+                    if d[1].number != an.number
+                    and 1.0 <= math.dist(d[0].xy, anchor.xy) <= 25.0
+                    and _same_wall(anchor, d[0])
+                ]
+                if not partners:
+                    continue
+                partner, pn = min(partners, key=lambda d: math.dist(d[0].xy, anchor.xy))
+                key = tuple(sorted((anchor.id, partner.id)))
+                if key in seen:
+                    continue
+                seen.add(key)
+                sep = math.dist(partner.xy, anchor.xy)
+                grad = (pn.number - an.number) / sep  # numbers per metre from anchor to partner
+                # Doors 3-6 m apart differ by 1-2: a "gradient" far off that is two zones, not a pattern.
+                if not self.min_gradient <= abs(grad) <= self.max_gradient:
+                    continue
+                ux, uy = (partner.xy[0] - anchor.xy[0]) / sep, (partner.xy[1] - anchor.xy[1]) / sep
+                along = (goal.number - an.number) / grad
+                if abs(along) > self.max_extrapolation:
+                    continue  # the target is not along this corridor's numbering
+                spots.append(((anchor.xy[0] + ux * along, anchor.xy[1] + uy * along), (str(an), str(pn)), grad))
+        return spots
 
     def _note_direction(self, lms: list[Landmark]) -> tuple[int, list[NoteLeg], str] | None:
         """(person index, route legs, note) for the most recent informative note with a direction."""
