@@ -301,3 +301,17 @@ def test_the_latest_sign_of_a_chain_is_followed_wherever_the_robot_stands():
     lms = [s1, s2, lm(2, FRONTIER, 19.0, 14.0), lm(3, FRONTIER, 26.0, 1.2), lm(4, DOOR, 17.8, 4.0)]
     d = SymbolicReasoner().choose("Room 3015", Snapshot(lms, robot=Pose2D(16.0, 3.0), floor=3))
     assert "Sign 1" in d.reasoning and d.index in (2, 4)
+
+
+def test_door_numbers_give_a_direction_beyond_the_extrapolation_limit():
+    # 3001 and 3003 on one wall, 6 m apart; 3041 would be 120 m on: too far to predict a spot, but
+    # the numbers still say East. The robot heads East along the corridor, not into the West room.
+    lms = [
+        _door(0, 6.0, 2.4, "3003", -math.pi / 2),
+        _door(1, 0.0, 2.4, "3001", -math.pi / 2),
+        lm(2, FRONTIER, 1.0, -2.0),
+        lm(3, FRONTIER, 15.0, 1.2),
+        lm(4, FRONTIER, -4.0, 1.2),
+    ]
+    d = SymbolicReasoner().choose("Room 3041", Snapshot(lms, robot=Pose2D(4.0, 1.2), floor=3))
+    assert d.rule == "numbering" and d.index == 3

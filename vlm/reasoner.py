@@ -587,6 +587,14 @@ class SymbolicReasoner:
                         heading = None
                         reasons.append(f"person {person_i} said: {note!r}, and I have gone as far that way as I can")
 
+        # 4a. No sign or note: the door numbers themselves say which way along the corridor to go
+        # ("following ascending/descending door number patterns"), however far the target may be.
+        if heading is None and rule == "nearest" and goal is not None:
+            heading = self._numbering_heading(goal, lms, robot)
+            if heading is not None:
+                rule = "numbering"
+                reasons.append(f"the door numbers rise towards {name} along {heading.what}")
+
         # 4b. Follow the direction along the corridor: read a door to see where the numbering is,
         # skip ahead while the numbers are out of the target's range (the paper's "skip doors").
         if heading is not None:
@@ -785,6 +793,35 @@ class SymbolicReasoner:
                     continue  # the target is not along this corridor's numbering
                 spots.append(((anchor.xy[0] + ux * along, anchor.xy[1] + uy * along), (str(an), str(pn)), grad))
         return spots
+
+    def _numbering_heading(self, goal: RoomNumber, lms: list[Landmark], robot: Pose2D) -> _Heading | None:
+        """The way along a wall that read door numbers move towards the goal's.
+
+        Taken from the nearest same-wall pair of read doors near the robot with a plausible slope;
+        None without one.
+        """
+        doors = []
+        for lm in lms:
+            n = _door_number(lm) if lm.category == DOOR and lm.visited else None
+            if n is not None and n.prefix == goal.prefix and robot.distance_to(lm.xy) <= 2 * self.recalibrate:
+                doors.append((lm, n))
+        for anchor, an in sorted(doors, key=lambda d: robot.distance_to(d[0].xy)):
+            partners = [
+                d for d in doors if d[1].number != an.number and 1.0 <= math.dist(d[0].xy, anchor.xy) <= 25.0
+                and _same_wall(anchor, d[0])
+            ]
+            if not partners:
+                continue
+            partner, pn = min(partners, key=lambda d: math.dist(d[0].xy, anchor.xy))
+            sep = math.dist(partner.xy, anchor.xy)
+            grad = (pn.number - an.number) / sep
+            if not self.min_gradient <= abs(grad) <= self.max_gradient:
+                continue
+            yaw = _bearing(anchor.xy, partner.xy)
+            if (goal.number - an.number) / grad < 0:
+                yaw = wrap_angle(yaw + math.pi)
+            return _Heading(anchor.xy, yaw, "numbering", None, f"the wall from door {an} past door {pn}")
+        return None
 
     def _note_direction(self, lms: list[Landmark]) -> tuple[int, list[NoteLeg], str] | None:
         """(person index, route legs, note) for the most recent informative note with a direction."""
