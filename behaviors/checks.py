@@ -54,6 +54,8 @@ class RecordSkill(RobotBehaviour):
         reason = ""
         if not self.success and self.reason_from is not None:
             reason = _last_failure(self.reason_from)
+            if not reason and self.bank is not None and self.landmark() is None:
+                reason = f"landmark {self.read(keys.LANDMARK)} is gone from the memory bank (explored meanwhile)"
         self.log.write("skill", skill=self.read(keys.SKILL), landmark=self.read(keys.LANDMARK), success=self.success,
                        reason=reason)
         return Status.SUCCESS

@@ -1,3 +1,4 @@
+import py_trees
 from py_trees.common import Status
 
 from reasonnav.behaviors.checks import CheckGoalKnown, IsCategory, RecordSkill
@@ -17,5 +18,10 @@ def test_is_category_goal_known_and_record_skill():
         assert h.run(CheckGoalKnown(name="Known"), max_time=0.2, with_stream=False) == Status.SUCCESS
         assert h.run(RecordSkill("Rec", success=False), max_time=0.2, with_stream=False) == Status.SUCCESS
         assert h.log.of_kind("skill")[-1]["success"] is False
+        # A chosen frontier explored before its skill started: the record says so.
+        h.bb.set("landmark", "frontier_99.00_99.00")
+        rec = RecordSkill("Rec", success=False, reason_from=py_trees.behaviours.Success(name="ok"))
+        assert h.run(rec, max_time=0.2, with_stream=False) == Status.SUCCESS
+        assert "gone from the memory bank" in h.log.of_kind("skill")[-1]["reason"]
     finally:
         h.close()
