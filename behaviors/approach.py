@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 
 from reasonnav.behaviors import keys
-from reasonnav.behaviors.geometry import approach_pose, first_clear
+from reasonnav.behaviors.geometry import approach_pose, first_clear, free_spot_near
 from reasonnav.behaviors.navigate import NavigateBehaviour
 from reasonnav.perception.landmarks import Landmark
 from reasonnav.types import Pose2D
@@ -62,6 +62,12 @@ class Approach(NavigateBehaviour):
             lm = Landmark(id=str(lm_id), category="frontier", position=(float(xy[0]), float(xy[1]), 0.0))
         if lm is None:
             return f"no landmark {lm_id!r} in the memory bank"
+        grid = self.robot.occupancy()
+        if lm.category == "frontier":
+            # Aim at seen free space next to the frontier, never at a cell against an unmapped wall.
+            spot = free_spot_near(grid, lm.xy[0], lm.xy[1])
+            if spot is not None:
+                lm = Landmark(id=lm.id, category=lm.category, position=(spot[0], spot[1], 0.0))
         pose = approach_pose(lm, self.robot.pose(), self.standoff)
         candidates = []
         for extra, lateral in self.CANDIDATES:
@@ -72,4 +78,4 @@ class Approach(NavigateBehaviour):
             yaw = pose.yaw if lm.category == "frontier" else math.atan2(lm.xy[1] - y, lm.xy[0] - x)
             candidates.append(Pose2D(x, y, yaw))
         # Skip poses the robot's own map shows blocked (a person standing there, a wall).
-        return first_clear(self.robot.occupancy(), candidates, self._attempt)
+        return first_clear(grid, candidates, self._attempt)

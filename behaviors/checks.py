@@ -15,7 +15,7 @@ class IsCategory(RobotBehaviour):
         category: landmark category.
     """
 
-    READS = (keys.LANDMARK,)
+    READS = (keys.LANDMARK, keys.LANDMARK_XY)
     WRITES = (keys.SKILL,)
     NEEDS = ("bank",)
 
@@ -26,6 +26,14 @@ class IsCategory(RobotBehaviour):
     def update(self) -> Status:
         """Compare the category; record the skill starting."""
         lm = self.landmark()
+        lm_id = self.read(keys.LANDMARK)
+        if lm is None and self.category == "frontier" and str(lm_id).startswith("frontier_") \
+                and self.read(keys.LANDMARK_XY) is not None:
+            # Frontiers are re-extracted every second (new ids): the chosen place still stands.
+            xy = self.read(keys.LANDMARK_XY)
+            self.bb.set(keys.SKILL, self.category)
+            self.log.write("skill_start", skill=self.category, landmark=lm_id, position=[xy[0], xy[1], 0.0])
+            return Status.SUCCESS
         if lm is None or lm.category != self.category:
             return Status.FAILURE
         self.bb.set(keys.SKILL, self.category)

@@ -142,3 +142,44 @@ def first_clear(grid: OccupancyGrid | None, poses: list[Pose2D], start: int, rad
         if is_clear(grid, p.x, p.y, radius):
             return p
     return poses[start % n]
+
+
+def free_spot_near(
+    grid: OccupancyGrid | None, x: float, y: float, clearance: float = 0.35, search: float = 2.0
+) -> tuple[float, float] | None:
+    """The known-free point nearest (x, y) with ``clearance`` metres to any occupied or unknown cell.
+
+    A frontier lies on the border of unknown space, sometimes right against a wall that is not
+    mapped yet; a navigation goal there can only be "reached" by planning through the unknown
+    (behind the wall). This pulls such a goal back into the space the robot has seen.
+
+    Returns:
+        (x, y) within ``search`` metres, or None when no cell qualifies (or no grid is given).
+    """
+    if grid is None:
+        return None
+    from scipy import ndimage
+
+    res = grid.resolution
+    r0, c0 = grid.world_to_cell(x, y)
+    n = int(math.ceil((search + clearance) / res)) + 1
+    rows, cols = grid.shape
+    ra, rb = max(0, r0 - n), min(rows, r0 + n + 1)
+    ca, cb = max(0, c0 - n), min(cols, c0 + n + 1)
+    if ra >= rb or ca >= cb:
+        return None
+    free = grid.free_mask()[ra:rb, ca:cb]
+    if not free.any():
+        return None
+    room = ndimage.distance_transform_edt(free) * res
+    ok = room >= clearance
+    if not ok.any():
+        return None
+    rr, cc = np.nonzero(ok)
+    px = grid.origin[0] + (cc + ca + 0.5) * res
+    py = grid.origin[1] + (rr + ra + 0.5) * res
+    d = np.hypot(px - x, py - y)
+    k = int(np.argmin(d))
+    if d[k] > search:
+        return None
+    return float(px[k]), float(py[k])

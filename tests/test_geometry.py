@@ -6,6 +6,7 @@ from reasonnav.behaviors.geometry import (
     approach_pose,
     crop_around,
     first_clear,
+    free_spot_near,
     is_clear,
     pan_tilt_towards,
     project,
@@ -51,3 +52,19 @@ def test_is_clear_on_the_robots_map():
     poses = [Pose2D(1.0, 1.0), Pose2D(1.6, 1.0)]
     assert first_clear(grid, poses, 0) == poses[1]
     assert first_clear(None, poses, 0) == poses[0]
+
+
+def test_a_frontier_against_an_unmapped_wall_is_pulled_into_seen_free_space():
+    # A corridor seen free for y in [0, 2.4); everything south of it still unknown (the wall there
+    # has not been mapped). A frontier on the corridor's south edge becomes a goal inside the corridor.
+    data = np.full((100, 100), -1, np.int8)  # 5 m x 5 m, origin (0, -2.5)
+    data[50:98, :] = 0  # y from 0.0 to 2.4 free
+    grid = OccupancyGrid(data=data, resolution=0.05, origin=(0.0, -2.5))
+    x, y = free_spot_near(grid, 2.5, -0.02)
+    assert abs(x - 2.5) < 0.06 and 0.3 <= y <= 0.45
+    # Deep inside free space, the spot is the point itself (to a cell).
+    x, y = free_spot_near(grid, 2.5, 1.2)
+    assert math.hypot(x - 2.5, y - 1.2) < 0.05
+    # Nothing seen near: no spot.
+    assert free_spot_near(grid, 2.5, -2.4, search=1.0) is None
+    assert free_spot_near(None, 1.0, 1.0) is None
