@@ -377,6 +377,7 @@ class SymbolicReasoner:
         read_radius: metres; the farthest door ahead read while reading doors one by one.
         max_step: metres; the farthest step when skipping doors.
         read_step: metres; the farthest step while reading doors and none is in reach.
+        same_door: metres; an unvisited door this close to a read one is taken as the same door.
     """
 
     def __init__(
@@ -395,6 +396,7 @@ class SymbolicReasoner:
         read_radius: float = 10.0,
         max_step: float = 12.0,
         read_step: float = 6.0,
+        same_door: float = 1.2,
     ) -> None:
         self.ask_radius = ask_radius
         self.sign_radius = sign_radius
@@ -410,6 +412,7 @@ class SymbolicReasoner:
         self.read_radius = read_radius
         self.max_step = max_step
         self.read_step = read_step
+        self.same_door = same_door
         self._grid: OccupancyGrid | None = None
         self._robot: Pose2D | None = None
         self._target_floor: int | None = None
@@ -450,6 +453,15 @@ class SymbolicReasoner:
         """
         lms = snapshot.landmarks
         unvisited = [i for i, lm in enumerate(lms) if not lm.visited]
+        # A door seen again from another angle can come back as a second landmark beside the one
+        # already read: do not read the same door twice.
+        read_doors = [lm.xy for lm in lms if lm.category == DOOR and lm.visited and _door_number(lm) is not None]
+        again = [
+            i for i in unvisited
+            if lms[i].category == DOOR and any(math.dist(lms[i].xy, xy) <= self.same_door for xy in read_doors)
+        ]
+        if len(again) < len(unvisited):
+            unvisited = [i for i in unvisited if i not in again]
         if not unvisited:
             raise ReasonerError("no unvisited landmark to choose: every landmark in the snapshot is visited")
         robot = self._robot or snapshot.robot
@@ -640,10 +652,16 @@ class SymbolicReasoner:
             return True
         if self._grid is None:
             return False
-        r, c = self._grid.world_to_cell(*spot)
-        if not self._grid.in_bounds(r, c):
+        # Seen free space around it (a predicted door spot lies on a wall line, whose cells behind
+        # the face stay unknown: the corridor in front of it is what the robot has looked at).
+        g = self._grid
+        r0, c0 = g.world_to_cell(*spot)
+        n = int(math.ceil(1.5 / g.resolution))
+        rows, cols = g.shape
+        ra, rb, ca, cb = max(0, r0 - n), min(rows, r0 + n + 1), max(0, c0 - n), min(cols, c0 + n + 1)
+        if ra >= rb or ca >= cb:
             return False
-        return not bool(self._grid.unknown_mask()[r, c])
+        return bool(g.free_mask()[ra:rb, ca:cb].any())
 
     def _follow(
         self,
