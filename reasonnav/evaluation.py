@@ -270,7 +270,21 @@ def run_one(task: Task, ablation: str, backend: str, out_dir: Path, suite_name: 
 
 
 def _run_one_args(args: tuple[Any, ...]) -> EpisodeRecord:
-    return run_one(*args)
+    """Run one episode; an error becomes a failed record (no ``result.json``, so a rerun retries it)."""
+    try:
+        return run_one(*args)
+    except Exception as exc:  # noqa: BLE001 - one broken episode must not stop the suite
+        task, ablation, backend, out_dir, suite_name = args[0], args[1], args[2], Path(args[3]), args[4]
+        ep_dir = out_dir / ablation / task.id
+        ep_dir.mkdir(parents=True, exist_ok=True)
+        message = f"{type(exc).__name__}: {exc}"
+        (ep_dir / "error.txt").write_text(message + "\n", encoding="utf-8")
+        return EpisodeRecord(
+            suite=suite_name, task=task.id, ablation=ablation, backend=_backend_for(ablation, backend),
+            success=False, duration=float(task.time_limit), distance=0.0, shortest=None, decisions=0,
+            vlm_calls=0, tokens=0, cost=0.0, failure_reason=f"error: {message}", causes=["error"],
+            wall_time=0.0, latency_model="modelled", log_path=str(ep_dir / "error.txt"),
+        )
 
 
 def run_suite(
@@ -551,7 +565,7 @@ def failure_table(records: list[EpisodeRecord]) -> list[dict[str, Any]]:
     counts = Counter(c for r in failed for c in r.causes)
     return [
         {"cause": c, "count": counts.get(c, 0), "percentage": 100.0 * counts.get(c, 0) / total if total else 0.0}
-        for c in FAILURE_CAUSES
+        for c in FAILURE_CAUSES + (("error",) if counts.get("error") else ())
     ]
 
 

@@ -161,3 +161,43 @@ def test_ray_executor_runs_episodes_on_a_local_ray_instance(tmp_path: Path) -> N
     (rec,) = records
     assert rec.task == "near" and rec.success
     assert (tmp_path / "bench" / "full" / "near" / "result.json").exists()
+
+
+def test_an_episode_that_cannot_start_is_a_recorded_failure_and_the_suite_goes_on(tmp_path: Path) -> None:
+    suite_file = tmp_path / "s.yaml"
+    suite_file.write_text(
+        "name: s\ntasks:\n  - {id: wall, world: small, goal: '101', start: {floor: 1, x: -3.0, y: -3.0, yaw: 0}}\n"
+    )
+    out = tmp_path / "bench"
+    (rec,) = run_suite(load_suite(suite_file), ["full"], out_dir=out, progress=False)
+    assert not rec.success and rec.failure_reason.startswith("error: SimRobotError")
+    assert "start (-3.0, -3.0)" in rec.failure_reason and rec.causes == ["error"]
+    assert (out / "full" / "wall" / "error.txt").exists()
+    assert not (out / "full" / "wall" / "result.json").exists()  # a rerun tries it again
+    rows = failure_table([rec])
+    assert rows[-1] == {"cause": "error", "count": 1, "percentage": 100.0}
+
+
+def test_hospital_tasks_start_on_free_floor() -> None:
+    # Every task starts where the robot fits: not in a wall, not in a person.
+    from reasonnav.sim.floorplan import Start, load_floorplan
+    from reasonnav.sim.robot import SimConfig, SimRobot
+
+    tasks = [t for t in load_suite("hospital").tasks if t.start]
+    assert len(tasks) == 14
+    for world in {t.world for t in tasks}:
+        plan = load_floorplan(world)
+        robot = SimRobot(plan, SimConfig(camera_rate=0.0))
+        try:
+            for t in tasks:
+                if t.world != world:
+                    continue
+                s = Start(**t.start)
+                robot._level = s.floor
+                robot.world.set_active_level(s.floor)
+                state = robot._truth.copy()
+                state[:2] = (s.x, s.y)
+                assert robot.world.is_free(s.x, s.y, s.floor, clearance=0.15), f"{t.id}: start in a wall"
+                assert robot._penetration(state) >= -0.01, f"{t.id}: start ({s.x}, {s.y}) collides with the world"
+        finally:
+            robot.close()

@@ -10,7 +10,7 @@ tasks:
   - {id: h06, world: hospital, goal: "3015", start: {floor: 3, x: 70.0, y: 1.2, yaw: 180}}
   - {id: h07, world: hospital, goal: "3031", start: {floor: 3, x: 10.0, y: 1.2, yaw: 0}}
   - {id: h08, world: hospital, goal: "3019", start: {floor: 3, x: 63.2, y: -10.0, yaw: 90}}
-  - {id: h09, world: hospital, goal: "3040", start: {floor: 3, x: 30.0, y: 1.2, yaw: 0}}
+  - {id: h09, world: hospital, goal: "3040", start: {floor: 3, x: 28.0, y: 1.2, yaw: 0}}
   - {id: h10, world: hospital, goal: "3006", start: {floor: 3, x: 80.0, y: 1.2, yaw: 180}}
   - {id: h11, world: hospital, goal: "3024", start: {floor: 3, x: 19.2, y: 30.0, yaw: -90}}
   - {id: h12, world: hospital, goal: "3034", start: {floor: 3, x: 52.0, y: 1.2, yaw: 0}}
