@@ -1,23 +1,30 @@
 """Symbolic landmark chooser for the offline backend (the job of prompt 1 without a VLM).
 
-It reasons over the same structured snapshot the VLM sees as JSON, plus landmark positions, in
-the order the paper's prompt asks for:
+It reasons over the same structured snapshot the VLM sees as JSON, plus landmark positions and
+the robot's own occupancy map (path distances), in the order the paper's prompt asks for:
 
 1. **Elevator** when the target's floor differs from the current floor.
 2. **Signs** ("If directions are available in the json, follow those directions. This will take
-   precedence"): for the visited sign nearest the robot whose rows list the target (a range like
-   ``3026-3040`` or the number itself), keep only landmarks within a cone around that row's
-   direction, seen from the sign.
+   precedence"): of the visited signs whose rows list the target (a range like ``3026-3040`` or the
+   number itself), a sign that points at another such sign is superseded by it (the robot got there
+   by following it); the nearest remaining sign gives the direction. Until a sign has told the way,
+   an unread sign nearby is read first; while following one, an unread sign further along (at the
+   next junction) is read.
 3. **Door-number patterns** ("following ascending/descending door number patterns ... skip doors"):
-   two visited doors with numbers give a gradient per metre along their line; the spot where the
-   target should be is extrapolated and the unvisited door or frontier nearest that spot is chosen.
-4. **People's notes** ("go North ...", "about 20 m"): keep landmarks in the note's direction from the
-   person, nearest the spot the note describes.
-5. **Ask** an unvisited person nearby (or read an unvisited sign nearby) when nothing is known.
-6. Otherwise the **nearest** unvisited door or frontier by path distance on the occupancy grid when
+   two read doors on the same wall give a gradient per metre; the spot where the target should be
+   is extrapolated (at most 40 m) and the unvisited door or frontier nearest it is chosen. A spot
+   the robot has already looked at with nothing left near it is a failed prediction and is dropped.
+4. **People's notes** ("go North ...", "about 20 m"): a note with distances puts the target at a
+   spot (it sharpens a sign's direction); a vague note ("Go South") gives a direction only when no
+   sign does. With neither, read door numbers on one wall still give the way along it.
+5. **Following a direction** along the corridor, as a person does: read a door to see where the
+   numbering is; while the numbers are outside the target's range (the sign row's, or within 4 of
+   the target), skip ahead up to 12 m along the corridor; inside the range, read the doors one by one.
+6. **Ask** an unvisited person nearby (or read an unvisited sign nearby) when nothing is known.
+7. Otherwise the **nearest** unvisited door or frontier by path distance on the occupancy grid when
    one is given (Euclidean otherwise).
 
-It never chooses a visited landmark.
+It never chooses a visited landmark, nor a second landmark for a door already read.
 """
 
 from __future__ import annotations
