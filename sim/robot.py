@@ -6,7 +6,8 @@ Nothing here reads wall time: the clock advances only in :meth:`SimRobot.spin_on
 :class:`~reasonnav.navigation.navigator.Navigator`, or a raw :meth:`SimRobot.drive` command), limited in
 speed and acceleration and checked for collisions against the world (pybullet closest points between
 the robot's cylinder and the walls, doors, people and elevator doors of its floor: a motion that would
-penetrate is not made, the base stops); then the world (people, elevators) advances, and the lidar and
+penetrate slides along what the base touches, as a round base brushing a jamb does, and when even
+that penetrates it is not made and the base stops); then the world (people, elevators) advances, and the lidar and
 the camera fire at their rates. The lidar scans feed the robot's own occupancy mapper;
 :meth:`SimRobot.occupancy` returns that map, and navigation plans on it.
 
