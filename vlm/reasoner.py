@@ -363,6 +363,16 @@ def _door_number(lm: Landmark) -> RoomNumber | None:
     return parse_room_number(str(label))
 
 
+def _read_doors(lms: list[Landmark], prefix: str | None) -> list[tuple[Landmark, RoomNumber]]:
+    """Visited doors with a readable number (of ``prefix`` unless it is None), with their numbers."""
+    out = []
+    for lm in lms:
+        n = _door_number(lm) if lm.category == DOOR and lm.visited else None
+        if n is not None and (prefix is None or n.prefix == prefix):
+            out.append((lm, n))
+    return out
+
+
 class SymbolicReasoner:
     """Chooses the next landmark from a snapshot (see the module docstring for the rules).
 
@@ -462,7 +472,7 @@ class SymbolicReasoner:
         unvisited = [i for i, lm in enumerate(lms) if not lm.visited]
         # A door seen again from another angle can come back as a second landmark beside the one
         # already read: do not read the same door twice.
-        read_doors = [lm.xy for lm in lms if lm.category == DOOR and lm.visited and _door_number(lm) is not None]
+        read_doors = [lm.xy for lm, _ in _read_doors(lms, None)]
         again = [
             i for i in unvisited
             if lms[i].category == DOOR and any(math.dist(lms[i].xy, xy) <= self.same_door for xy in read_doors)
@@ -697,13 +707,11 @@ class SymbolicReasoner:
         ]
         if not ahead:
             return None
-        read: list[tuple[float, RoomNumber]] = []
-        for lm in lms:
-            n = _door_number(lm) if lm.category == DOOR and lm.visited else None
-            if n is not None and (goal is None or n.prefix == goal.prefix):
-                d = robot.distance_to(lm.xy)
-                if d <= self.recalibrate:
-                    read.append((d, n))
+        read = [
+            (robot.distance_to(lm.xy), n)
+            for lm, n in _read_doors(lms, goal.prefix if goal is not None else None)
+            if robot.distance_to(lm.xy) <= self.recalibrate
+        ]
         last = min(read, key=lambda t: t[0])[1] if read else None
         if last is None or goal is None:
             reading = True
@@ -766,52 +774,54 @@ class SymbolicReasoner:
         current = [h for h in hits if not superseded(h)] or hits
         return min(current, key=lambda h: (robot.distance_to(lms[h[0]].xy), h[0]))
 
+    def _wall_pair(
+        self, anchor: Landmark, an: RoomNumber, group: list[tuple[Landmark, RoomNumber]]
+    ) -> tuple[Landmark, RoomNumber, float] | None:
+        """The anchor's partner and their gradient (numbers per metre from anchor to partner).
+
+        The partner is the nearest other number of ``group`` on the anchor's wall, 1-25 m away;
+        None without one, or when the slope is implausible (doors 3-6 m apart differ by 1-2: a
+        "gradient" far off that is two zones, not a pattern).
+        """
+        partners = [
+            d for d in group
+            if d[1].number != an.number and 1.0 <= math.dist(d[0].xy, anchor.xy) <= 25.0 and _same_wall(anchor, d[0])
+        ]
+        if not partners:
+            return None
+        partner, pn = min(partners, key=lambda d: math.dist(d[0].xy, anchor.xy))
+        grad = (pn.number - an.number) / math.dist(partner.xy, anchor.xy)
+        if not self.min_gradient <= abs(grad) <= self.max_gradient:
+            return None
+        return partner, pn, grad
+
     def _gradient_spots(
         self, goal: RoomNumber, lms: list[Landmark], robot: Pose2D, max_anchors: int = 3
     ) -> list[tuple[tuple[float, float], tuple[str, str], float]]:
         """Predicted target spots from pairs of visited, numbered doors near the robot, best first.
 
-        An anchor is a numbered door near the robot (nearest first); its partner is the nearest
-        other numbered door on the same wall (same prefix, different number, 1-25 m away). Doors with
-        the target's parity are paired first (odd and even numbers are often on opposite sides of a
-        corridor). A pair whose slope is implausible, or that puts the target more than
-        ``max_extrapolation`` metres away, gives no spot.
+        An anchor is a numbered door near the robot (nearest first), paired by :meth:`_wall_pair`.
+        Doors with the target's parity are paired first (odd and even numbers are often on
+        opposite sides of a corridor). A pair that puts the target more than
+        ``max_extrapolation`` metres away gives no spot.
         """
-        doors = []
-        for lm in lms:
-            if lm.category != DOOR or not lm.visited:
-                continue
-            n = _door_number(lm)
-            if n is not None and n.prefix == goal.prefix:
-                doors.append((lm, n))
+        doors = _read_doors(lms, goal.prefix)
         spots: list[tuple[tuple[float, float], tuple[str, str], float]] = []
         seen: set[tuple[str, str]] = set()
-        if len(doors) < 2:
-            return spots
         same_parity = [d for d in doors if d[1].number % 2 == goal.number % 2]
         for group in (same_parity, doors):
             if len(group) < 2:
                 continue
             for anchor, an in sorted(group, key=lambda d: robot.distance_to(d[0].xy))[:max_anchors]:
-                partners = [
-                    d
-                    for d in group
-                    if d[1].number != an.number
-                    and 1.0 <= math.dist(d[0].xy, anchor.xy) <= 25.0
-                    and _same_wall(anchor, d[0])
-                ]
-                if not partners:
+                pair = self._wall_pair(anchor, an, group)
+                if pair is None:
                     continue
-                partner, pn = min(partners, key=lambda d: math.dist(d[0].xy, anchor.xy))
+                partner, pn, grad = pair
                 key = tuple(sorted((anchor.id, partner.id)))
                 if key in seen:
                     continue
                 seen.add(key)
                 sep = math.dist(partner.xy, anchor.xy)
-                grad = (pn.number - an.number) / sep  # numbers per metre from anchor to partner
-                # Doors 3-6 m apart differ by 1-2: a "gradient" far off that is two zones, not a pattern.
-                if not self.min_gradient <= abs(grad) <= self.max_gradient:
-                    continue
                 ux, uy = (partner.xy[0] - anchor.xy[0]) / sep, (partner.xy[1] - anchor.xy[1]) / sep
                 along = (goal.number - an.number) / grad
                 if abs(along) > self.max_extrapolation:
@@ -822,26 +832,15 @@ class SymbolicReasoner:
     def _numbering_heading(self, goal: RoomNumber, lms: list[Landmark], robot: Pose2D) -> _Heading | None:
         """The way along a wall that read door numbers move towards the goal's.
 
-        Taken from the nearest same-wall pair of read doors near the robot with a plausible slope;
+        Taken from the nearest same-wall pair (:meth:`_wall_pair`) of read doors near the robot;
         None without one.
         """
-        doors = []
-        for lm in lms:
-            n = _door_number(lm) if lm.category == DOOR and lm.visited else None
-            if n is not None and n.prefix == goal.prefix and robot.distance_to(lm.xy) <= 2 * self.recalibrate:
-                doors.append((lm, n))
+        doors = [d for d in _read_doors(lms, goal.prefix) if robot.distance_to(d[0].xy) <= 2 * self.recalibrate]
         for anchor, an in sorted(doors, key=lambda d: robot.distance_to(d[0].xy)):
-            partners = [
-                d for d in doors if d[1].number != an.number and 1.0 <= math.dist(d[0].xy, anchor.xy) <= 25.0
-                and _same_wall(anchor, d[0])
-            ]
-            if not partners:
+            pair = self._wall_pair(anchor, an, doors)
+            if pair is None:
                 continue
-            partner, pn = min(partners, key=lambda d: math.dist(d[0].xy, anchor.xy))
-            sep = math.dist(partner.xy, anchor.xy)
-            grad = (pn.number - an.number) / sep
-            if not self.min_gradient <= abs(grad) <= self.max_gradient:
-                continue
+            partner, pn, grad = pair
             yaw = _bearing(anchor.xy, partner.xy)
             if (goal.number - an.number) / grad < 0:
                 yaw = wrap_angle(yaw + math.pi)
