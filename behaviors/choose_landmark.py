@@ -131,7 +131,11 @@ class ChooseLandmark(RobotBehaviour):
     def update(self) -> Status:
         """Poll the decision; validate it; recover when needed."""
         if self.snapshot is None or self._call is None:
-            return self.fail("no landmarks to choose from")
+            # An empty bank (the episode's start, or all visited) is the normal look-around case,
+            # not a leaf failure: the parent Selector turns the robot around.
+            self.feedback_message = "no landmarks to choose from: looking around"
+            self.log.write("look_around", leaf=self.name, reason="no unvisited landmark in the memory bank")
+            return Status.FAILURE
         if not self._call.ready(self.now()):
             return Status.RUNNING
         call, self._call = self._call, None
