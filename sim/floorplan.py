@@ -16,13 +16,44 @@ import re
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-Rect = tuple[float, float, float, float]
-Point = tuple[float, float]
+from reasonnav.errors import InputLimitError, brief, shorten
+
+# -- Limits of what a floor plan may hold (documented in docs/floorplan.md, "Limits") ------------
+MAX_FILE_BYTES = 4 * 1024 * 1024
+"""Largest floor-plan file, bytes (a 200-room, 2-floor generated plan is about 100 KB)."""
+MAX_NESTING = 32
+"""Deepest nesting of mappings and lists in a plan file (a plan needs 6)."""
+MAX_COORD = 10_000.0
+"""Largest absolute value of any number in a plan (coordinates, metres: +-10 km)."""
+MAX_FLOOR_SPAN = 500.0
+"""Largest extent of one floor's free space along x or y, metres (the planner's grid is 0.1 m)."""
+MAX_TEXT = 100
+"""Longest id, room number, label, sign row, poster text, name or role text, characters."""
+MAX_DESCRIPTION = 2000
+"""Longest plan description, characters."""
+MAX_FLOORS = 50
+MAX_ROOMS = 2000
+"""Per floor; corridors, signs, posters and NPCs have the same limit."""
+MAX_ELEVATORS = 50
+MAX_STAFF = 10_000
+MAX_ISSUES_SHOWN = 30
+"""Problems listed in one FloorPlanError message (the count of the rest is given)."""
+MIN_DOOR_WIDTH = 0.7
+"""Narrowest door or elevator door, metres: the robot's 0.6 m diameter plus 0.1 m."""
+
+#: A number in a plan: an int or a float, not a boolean or a string, within +-MAX_COORD.
+Num = Annotated[float, Field(strict=True, ge=-MAX_COORD, le=MAX_COORD)]
+#: An integer in a plan (floor levels): not a boolean.
+Int = Annotated[int, Field(strict=True, ge=-1000, le=1000)]
+#: A short text (ids, numbers, labels, names).
+Text = Annotated[str, Field(max_length=MAX_TEXT)]
+Rect = tuple[Num, Num, Num, Num]
+Point = tuple[Num, Num]
 WallSide = Literal["north", "south", "east", "west"]
 Arrow = Literal["left", "right", "forward", "backwards"]
 
@@ -44,8 +75,8 @@ class Door(_Strict):
     """
 
     wall: WallSide
-    offset: float
-    width: float = 1.0
+    offset: Num
+    width: Num = 1.0
 
 
 class Room(_Strict):
@@ -62,14 +93,14 @@ class Room(_Strict):
         occupant: staff member whose office this is, if any.
     """
 
-    number: str
+    number: Text
     rect: Rect
     door: Door
-    zone: str = ""
-    kind: str = "office"
-    label: str | None = None
+    zone: Text = ""
+    kind: Text = "office"
+    label: Text | None = None
     label_side: Literal["left", "right"] = "right"
-    occupant: str | None = None
+    occupant: Text | None = None
 
     @property
     def label_text(self) -> str:
@@ -80,7 +111,7 @@ class Room(_Strict):
 class Corridor(_Strict):
     """A rectangle of open floor; overlapping or touching corridors are joined."""
 
-    id: str
+    id: Text
     rect: Rect
 
 
@@ -92,7 +123,7 @@ class SignRow(_Strict):
     """
 
     arrow: Arrow
-    text: str
+    text: Text
 
 
 class Sign(_Strict):
@@ -106,22 +137,22 @@ class Sign(_Strict):
         rows: at least one row.
     """
 
-    id: str
+    id: Text
     pos: Point
-    facing: float
-    rows: list[SignRow] = Field(min_length=1)
-    height: float = 1.6
+    facing: Num
+    rows: list[SignRow] = Field(min_length=1, max_length=20)
+    height: Num = 1.6
 
 
 class Poster(_Strict):
     """A distractor: a plate with text that is neither a sign nor a room label."""
 
-    id: str
+    id: Text
     pos: Point
-    facing: float
-    text: str
-    height: float = 1.5
-    size: tuple[float, float] = (0.45, 0.35)
+    facing: Num
+    text: Text
+    height: Num = 1.5
+    size: tuple[Num, Num] = (0.45, 0.35)
 
 
 class Npc(_Strict):
@@ -138,25 +169,25 @@ class Npc(_Strict):
         walks_away_after: seconds after the episode start when this person leaves, if ever.
     """
 
-    id: str
-    name: str
+    id: Text
+    name: Text
     role: Literal["doctor", "nurse", "patient"]
     pos: Point
-    yaw: float = 0.0
-    knows: list[str] = Field(default_factory=list)
-    wrong_info_rate: float = 0.0
-    walks_away_after: float | None = None
+    yaw: Num = 0.0
+    knows: list[Text] = Field(default_factory=list, max_length=MAX_ROOMS)
+    wrong_info_rate: Num = 0.0
+    walks_away_after: Num | None = None
 
 
 class Floor(_Strict):
     """One storey of the building."""
 
-    level: int
-    corridors: list[Corridor] = Field(min_length=1)
-    rooms: list[Room] = Field(default_factory=list)
-    signs: list[Sign] = Field(default_factory=list)
-    posters: list[Poster] = Field(default_factory=list)
-    npcs: list[Npc] = Field(default_factory=list)
+    level: Int
+    corridors: list[Corridor] = Field(min_length=1, max_length=MAX_ROOMS)
+    rooms: list[Room] = Field(default_factory=list, max_length=MAX_ROOMS)
+    signs: list[Sign] = Field(default_factory=list, max_length=MAX_ROOMS)
+    posters: list[Poster] = Field(default_factory=list, max_length=MAX_ROOMS)
+    npcs: list[Npc] = Field(default_factory=list, max_length=MAX_ROOMS)
 
 
 class Elevator(_Strict):
@@ -170,20 +201,20 @@ class Elevator(_Strict):
         travel_time: seconds per floor travelled.
     """
 
-    id: str
+    id: Text
     rect: Rect
     door: Door
-    floors: list[int] = Field(min_length=2)
-    travel_time: float = 4.0
+    floors: list[Int] = Field(min_length=2, max_length=MAX_FLOORS)
+    travel_time: Num = 4.0
 
 
 class Start(_Strict):
     """The robot's start pose."""
 
-    floor: int
-    x: float
-    y: float
-    yaw: float = 0.0
+    floor: Int
+    x: Num
+    y: Num
+    yaw: Num = 0.0
 
 
 class FloorPlan(_Strict):
@@ -201,14 +232,14 @@ class FloorPlan(_Strict):
         start: default start pose.
     """
 
-    name: str
-    description: str = ""
-    wall_height: float = 3.0
-    wall_thickness: float = 0.2
-    floor_height: float = 4.0
-    floors: list[Floor] = Field(min_length=1)
-    elevators: list[Elevator] = Field(default_factory=list)
-    staff: dict[str, str] = Field(default_factory=dict)
+    name: Text
+    description: Annotated[str, Field(max_length=MAX_DESCRIPTION)] = ""
+    wall_height: Num = 3.0
+    wall_thickness: Num = 0.2
+    floor_height: Num = 4.0
+    floors: list[Floor] = Field(min_length=1, max_length=MAX_FLOORS)
+    elevators: list[Elevator] = Field(default_factory=list, max_length=MAX_ELEVATORS)
+    staff: dict[Text, Text] = Field(default_factory=dict, max_length=MAX_STAFF)
     start: Start
 
     def floor(self, level: int) -> Floor:
@@ -276,11 +307,15 @@ class FloorPlanError(ValueError):
             issues = [PlanIssue("plan", "", issues)]
         self.source = source
         self.issues: list[PlanIssue] = list(issues)
+        source = shorten(str(source), 300)
         if len(self.issues) == 1:
-            msg = f"{source}: {self.issues[0]}"
+            msg = f"{source}: {shorten(str(self.issues[0]), 400)}"
         else:
-            lines = "\n".join(f"  - {i}" for i in self.issues)
-            msg = f"{source}: {len(self.issues)} problems in floor plan:\n{lines}"
+            shown = self.issues[:MAX_ISSUES_SHOWN]  # a broken generated plan can have thousands
+            lines = "\n".join(f"  - {shorten(str(i), 400)}" for i in shown)
+            more = len(self.issues) - len(shown)
+            tail = f"\n  ... and {more} more" if more else ""
+            msg = f"{source}: {len(self.issues)} problems in floor plan:\n{lines}{tail}"
         super().__init__(msg)
 
 
@@ -298,6 +333,9 @@ def _read_text(source: str | Path) -> tuple[str, str, str]:
         if not path.is_file():
             raise FloorPlanError(str(source), f"no such floor-plan file (built-in worlds: {', '.join(list_worlds())})")
         try:
+            size = path.stat().st_size
+            if size > MAX_FILE_BYTES:
+                raise FloorPlanError(str(source), f"file is {size} bytes, more than the limit of {MAX_FILE_BYTES}")
             text = path.read_text(encoding="utf-8")
         except (OSError, UnicodeDecodeError) as exc:
             raise FloorPlanError(str(source), f"cannot read file: {exc}") from exc
@@ -327,7 +365,9 @@ def load_floorplan(source: str | Path) -> FloorPlan:
     """
     display, text, fmt = _read_text(source)
     try:
-        data = json.loads(text) if fmt == "json" else yaml.safe_load(text)
+        data = load_json_bounded(text) if fmt == "json" else load_yaml_bounded(text)
+    except InputLimitError as exc:
+        raise FloorPlanError(display, str(exc)) from None
     except json.JSONDecodeError as exc:
         raise FloorPlanError(display, f"invalid JSON at line {exc.lineno} column {exc.colno}: {exc.msg}") from exc
     except yaml.YAMLError as exc:
@@ -338,6 +378,94 @@ def load_floorplan(source: str | Path) -> FloorPlan:
     plan = plan_from_data(data, source=display)
     validate_plan(plan, source=display)
     return plan
+
+
+class _BoundedLoader(yaml.SafeLoader):
+    """A SafeLoader that rejects aliases, duplicate keys and deep nesting while composing.
+
+    Aliases are refused before anything is built, so a "billion laughs" document costs its own size,
+    never its expansion; the depth check comes before PyYAML's recursive composer can overflow.
+    """
+
+    max_depth = MAX_NESTING
+
+    def __init__(self, stream: str) -> None:
+        super().__init__(stream)
+        self._depth = 0
+
+    def compose_node(self, parent: Any, index: Any) -> Any:  # noqa: D102 - PyYAML hook
+        if self.check_event(yaml.AliasEvent):
+            event = self.peek_event()
+            raise InputLimitError(
+                f"YAML aliases are not allowed (*{shorten(str(event.anchor), 40)} at line "
+                f"{event.start_mark.line + 1}): write the value out in full"
+            )
+        self._depth += 1
+        try:
+            if self._depth > self.max_depth:
+                mark = self.peek_event().start_mark
+                raise InputLimitError(f"nesting deeper than {self.max_depth} levels at line {mark.line + 1}")
+            return super().compose_node(parent, index)
+        finally:
+            self._depth -= 1
+
+    def construct_mapping(self, node: Any, deep: bool = False) -> Any:  # noqa: D102 - PyYAML hook
+        if isinstance(node, yaml.MappingNode):
+            seen: dict[Any, int] = {}
+            for key_node, _ in node.value:
+                if isinstance(key_node, yaml.ScalarNode):
+                    key = self.construct_object(key_node)
+                    line = key_node.start_mark.line + 1
+                    if key in seen:
+                        raise InputLimitError(
+                            f"duplicate key {brief(key)} at line {line} (also at line {seen[key]})"
+                        )
+                    seen[key] = line
+        return super().construct_mapping(node, deep=deep)
+
+
+def load_yaml_bounded(text: str, max_depth: int = MAX_NESTING) -> Any:
+    """Parse YAML safely and boundedly: no aliases, no duplicate keys, at most ``max_depth`` levels.
+
+    Raises:
+        InputLimitError: an alias, a duplicate key or nesting beyond the limit (line named).
+        yaml.YAMLError: bad syntax.
+    """
+    loader = _BoundedLoader(text)
+    loader.max_depth = max_depth
+    try:
+        return loader.get_single_data()
+    finally:
+        loader.dispose()
+
+
+def load_json_bounded(text: str, max_depth: int = MAX_NESTING) -> Any:
+    """Parse JSON with duplicate keys an error and nesting bounded by ``max_depth`` levels.
+
+    Raises:
+        InputLimitError: a duplicate key or nesting beyond the limit.
+        json.JSONDecodeError: bad syntax.
+    """
+    def pairs(items: list[tuple[str, Any]]) -> dict[str, Any]:
+        out: dict[str, Any] = {}
+        for k, v in items:
+            if k in out:
+                raise InputLimitError(f"duplicate key {brief(k)}")
+            out[k] = v
+        return out
+
+    try:
+        data = json.loads(text, object_pairs_hook=pairs)
+    except RecursionError:
+        raise InputLimitError(f"nesting deeper than {max_depth} levels") from None
+    stack = [(data, 1)]
+    while stack:  # iterative: the depth check itself cannot overflow
+        node, depth = stack.pop()
+        if isinstance(node, dict | list):
+            if depth > max_depth:
+                raise InputLimitError(f"nesting deeper than {max_depth} levels")
+            stack.extend((v, depth + 1) for v in (node.values() if isinstance(node, dict) else node))
+    return data
 
 
 def plan_from_data(data: Any, source: str = "<memory>") -> FloorPlan:
@@ -383,7 +511,7 @@ def _describe(name: str, index: int, item: Any) -> str:
     label = f"{name}[{index}]"
     key, word = _LIST_LABELS.get(name, ("", ""))
     if key and isinstance(item, dict) and item.get(key) is not None:
-        label += f" ({word} {item[key]})"
+        label += f" ({word} {shorten(str(item[key]), 40)})"
     return label
 
 
@@ -410,7 +538,7 @@ def _issue_from_pydantic(err: dict[str, Any], data: Any) -> PlanIssue:
             node = item
             i += 2
             continue
-        field_parts.append(f"[{part}]" if isinstance(part, int) else str(part))
+        field_parts.append(f"[{part}]" if isinstance(part, int) else shorten(str(part), 60))
         i += 1
     element = ".".join(elem_parts) or "plan"
     field = ".".join(field_parts).replace(".[", "[")
@@ -425,8 +553,7 @@ def _issue_from_pydantic(err: dict[str, Any], data: Any) -> PlanIssue:
     elif etype == "too_short":
         problem = f"needs at least one entry ({msg})"
     else:
-        got = err.get("input")
-        shown = repr(got)
+        shown = brief(err.get("input"))  # bounded: never the repr of a whole expanded input
         if len(shown) > 60:
             shown = shown[:57] + "..."
         problem = f"{msg} (got {shown})"
@@ -578,6 +705,8 @@ def _door_fit_issue(rect: Rect, door: Door) -> str | None:
     length = rect[2] - rect[0] if door.wall in ("north", "south") else rect[3] - rect[1]
     if door.width <= 0:
         return f"width must be > 0 m (got {door.width})"
+    if door.width < MIN_DOOR_WIDTH - _TOL:
+        return f"width {door.width} m is narrower than the robot needs ({MIN_DOOR_WIDTH} m: its 0.6 m diameter + 0.1 m)"
     if door.offset - door.width / 2 < -_TOL or door.offset + door.width / 2 > length + _TOL:
         return (
             f"door (offset {door.offset} m, width {door.width} m) does not fit within the {door.wall} wall "
@@ -715,6 +844,12 @@ def plan_issues(plan: FloorPlan) -> list[PlanIssue]:
                         )
 
         free = [floor.corridors[ci].rect for ci in good_cor] + [floor.rooms[ri].rect for ri in good_room]
+        if free:  # the planner's 0.1 m grid spans the floor: bound its size
+            span_x = max(r[2] for r in free) - min(r[0] for r in free)
+            span_y = max(r[3] for r in free) - min(r[1] for r in free)
+            if max(span_x, span_y) > MAX_FLOOR_SPAN:
+                add(fel, "", f"corridors and rooms span {span_x:.0f} m x {span_y:.0f} m: more than the limit of "
+                    f"{MAX_FLOOR_SPAN:.0f} m along x or y")
         if t > 0:
             free += [_door_gap(floor.rooms[ri].rect, floor.rooms[ri].door, t) for ri in good_room]
         for e in plan.elevators:
