@@ -8,6 +8,7 @@ from reasonnav.behaviors import keys
 from reasonnav.behaviors.backend_call import PendingCall
 from reasonnav.behaviors.base import RobotBehaviour
 from reasonnav.behaviors.geometry import crop_around
+from reasonnav.labels import same_label
 from reasonnav.vlm.base import BackendError
 
 
@@ -93,7 +94,8 @@ class ReadLabel(RobotBehaviour):
             self.bank.attach(door.id, label=text, label_confidence=float(reading.confidence))
             self.log.write("attach", landmark=door.id, label=text, confidence=reading.confidence)
         goal_room = self.read(keys.GOAL_ROOM)
-        reached = goal_room is not None and text == normalise_label(goal_room)
+        # One parser for every label format: "B-219" on the plate is the goal "b219".
+        reached = goal_room is not None and (text == normalise_label(goal_room) or same_label(text, str(goal_room)))
         if reached:
             self.bb.set(keys.GOAL_REACHED, True)
         self.feedback_message = f"read {text!r}" + (" (goal!)" if reached else "")

@@ -8,6 +8,7 @@ from py_trees.common import Status
 
 from reasonnav.behaviors import keys
 from reasonnav.behaviors.base import RobotBehaviour
+from reasonnav.labels import parse_label
 
 _ROOM_RE = re.compile(r"\b(?:room|rm\.?|#|number)\s*#?\s*([A-Z]?\d{2,5}[A-Z]?)\b", re.IGNORECASE)
 _NUM_RE = re.compile(r"\b([A-Z]?\d{3,5}[A-Z]?)\b")
@@ -27,7 +28,11 @@ def parse_room(text: str) -> str | None:
         if found:
             return str(found)
     m = _ROOM_RE.search(text) or _NUM_RE.search(text)
-    return m.group(1).upper() if m else None
+    if m:
+        return m.group(1).upper()
+    # Other label formats ("room B-219", "1-101", "3.027"): the one label parser.
+    label = parse_label(text)
+    return str(label) if label is not None else None
 
 
 class UpdateGoal(RobotBehaviour):
@@ -83,6 +88,9 @@ def floor_of_room(room: str | None) -> int | None:
     """
     if not room:
         return None
+    label = parse_label(room)
+    if label is not None and (label.block or label.prefix):
+        return label.floor
     digits = re.sub(r"\D", "", room)
     if len(digits) < 3:
         return None

@@ -27,6 +27,7 @@ from py_trees.common import Status
 from reasonnav.behaviors import keys
 from reasonnav.behaviors.update_goal import floor_of_room
 from reasonnav.eplog import EpisodeLog
+from reasonnav.labels import parse_label
 from reasonnav.trees.config import ABLATIONS, TreeConfig
 
 if TYPE_CHECKING:
@@ -46,6 +47,7 @@ class EpisodeConfigError(ValueError):
 
 _ROOM_GOAL = re.compile(r"^(?:room\s*|rm\.?\s*|#\s*)?([A-Za-z]?\d{1,5}[A-Za-z]?)$", re.IGNORECASE)
 _NAME_GOAL = re.compile(r"^[A-Za-z][A-Za-z .'\-]{0,60}$")
+_LABEL_GOAL = re.compile(r"^(?:room\s*|rm\.?\s*|#\s*)?[A-Za-z]{0,2}-?(?:\d{1,2}[-.])?\d{2,5}[A-Za-z]?$", re.IGNORECASE)
 
 
 def parse_goal(goal: str | None) -> tuple[str | None, str | None]:
@@ -63,10 +65,15 @@ def parse_goal(goal: str | None) -> tuple[str | None, str | None]:
     if m:
         room = m.group(1).upper()
         return room, room
+    # Any other label format a person writes ("B-219", "1-101", "3.027"): one parser (reasonnav.labels).
+    label = parse_label(text)
+    if label is not None and _LABEL_GOAL.match(text):
+        return str(label), str(label)
     if _NAME_GOAL.match(text) and any(c.isalpha() for c in text):
         return text, None
     raise GoalError(
-        f"goal {goal!r} is neither a room number (e.g. '3027', 'Room 3027', 'B214') nor a staff name "
+        f"goal {goal!r} is neither a room number (e.g. '3027', 'Room 3027', 'B214', 'B-219', '1-101', "
+        f"'3.027') nor a staff name "
         f"(letters, spaces, '.', '-', e.g. 'Dr. Lee'); pass None to ask a person for the task"
     )
 
@@ -85,7 +92,8 @@ class EpisodeConfig:
         time_limit: robot seconds (paper: 900).
         out_dir: folder for the log and pictures.
         decision_latency: modelled robot seconds per backend call (None: measured).
-        detector: ``default`` (realistic errors) or ``ideal``.
+        detector: ``default`` (realistic errors), ``ideal``, or ``owl`` (OWL-ViT on the rendered frames).
+        owl_model: with ``detector="owl"``: the local OWL-ViT/OWLv2 checkpoint folder.
         tick: robot seconds per tree tick.
         speech: ``text`` (the simulator's channel) or ``audio``.
         progress: print progress lines (through ``on_progress``).
@@ -112,13 +120,16 @@ class EpisodeConfig:
     use_directory: bool = True
     goal_floor: int | None = None
     backend_config: dict[str, Any] = field(default_factory=dict)
+    owl_model: str | None = None
 
     def __post_init__(self) -> None:
         self.out_dir = Path(self.out_dir)
         if self.ablation not in ABLATIONS:
             raise EpisodeConfigError(f"unknown ablation {self.ablation!r}; choose one of {', '.join(ABLATIONS)}")
-        if self.detector not in ("default", "ideal"):
-            raise EpisodeConfigError(f"detector must be 'default' or 'ideal', got {self.detector!r}")
+        if self.detector not in ("default", "ideal", "owl"):
+            raise EpisodeConfigError(f"detector must be 'default', 'ideal' or 'owl', got {self.detector!r}")
+        if self.detector == "owl" and not self.owl_model:
+            raise EpisodeConfigError("detector 'owl' needs owl_model: a local OWL-ViT/OWLv2 checkpoint folder")
         if self.speech not in ("text", "audio"):
             raise EpisodeConfigError(f"speech must be 'text' or 'audio', got {self.speech!r}")
         if not (isinstance(self.time_limit, int | float) and math.isfinite(self.time_limit) and self.time_limit > 0):
@@ -427,8 +438,13 @@ def run_episode(cfg: EpisodeConfig, on_progress: Callable[[str], None] | None = 
     sim_robot = SimRobot(plan, SimConfig(), seed=cfg.seed, start=start, task_goal=cfg.task_goal)
     robot: Any = sim_robot if dialogue is None else AudioChannelRobot(sim_robot, dialogue)
     log = EpisodeLog(cfg.out_dir / "episode.jsonl", clock=robot.clock)
-    det_cfg = SimDetectorConfig.ideal() if cfg.detector == "ideal" else SimDetectorConfig.default()
-    detector = SimDetector(sim_robot.world.labels, det_cfg, seed=cfg.seed)
+    if cfg.detector == "owl":
+        from reasonnav.perception.owl import OwlDetector
+
+        detector: Any = OwlDetector(str(cfg.owl_model))  # DetectorUnavailable names what is missing
+    else:
+        det_cfg = SimDetectorConfig.ideal() if cfg.detector == "ideal" else SimDetectorConfig.default()
+        detector = SimDetector(sim_robot.world.labels, det_cfg, seed=cfg.seed)
 
     log.write("episode_start", world=plan.name, goal=goal, goal_room=goal_room, start=robot.pose(),
               floor=robot.floor(), backend=getattr(backend, "name", cfg.effective_backend), ablation=cfg.ablation,

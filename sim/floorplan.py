@@ -12,7 +12,6 @@ from __future__ import annotations
 import importlib.resources
 import json
 import math
-import re
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -592,16 +591,13 @@ def arrow_yaw(facing: float, arrow: Arrow) -> float:
     return yaw - 360.0 if yaw > 180.0 else yaw
 
 
-_RANGE_RE = re.compile(r"([A-Za-z]*)(\d+)\s*(?:-|–|to)\s*([A-Za-z]*)(\d+)")
-_NUMBER_RE = re.compile(r"\b([A-Za-z]?\d+)\b")
-
-
 def rooms_in_text(text: str, numbers: Iterable[str]) -> list[str]:
     """Room numbers (among ``numbers``) that a sign row's text refers to.
 
-    Understands ranges such as ``3001-3012``, ``B201 - B220`` or ``101 to 120`` and single numbers
-    such as ``3027`` separated by commas or spaces. A range covers every room with the same prefix
-    whose numeric part lies between the two ends, inclusive.
+    Understands ranges such as ``3001-3012``, ``B201 - B220``, ``101 to 120``, ``1-101 to 1-120``
+    or ``3.020-3.040`` and single labels separated by commas or spaces, in every format
+    :mod:`reasonnav.labels` reads. A range covers every room of the same series (prefix, block)
+    whose number lies between the two ends, inclusive.
 
     Args:
         text: the row text.
@@ -610,21 +606,9 @@ def rooms_in_text(text: str, numbers: Iterable[str]) -> list[str]:
     Returns:
         The matching room numbers, in the order of ``numbers``.
     """
-    known = list(numbers)
-    hits: set[str] = set()
-    rest = text
-    for m in _RANGE_RE.finditer(text):
-        p0, n0, p1, n1 = m.group(1), int(m.group(2)), m.group(3) or m.group(1), int(m.group(4))
-        lo, hi = min(n0, n1), max(n0, n1)
-        for num in known:
-            mm = re.fullmatch(r"([A-Za-z]*)(\d+)", num)
-            if mm and mm.group(1).upper() in (p0.upper(), p1.upper()) and lo <= int(mm.group(2)) <= hi:
-                hits.add(num)
-        rest = rest.replace(m.group(0), " ")
-    for m in _NUMBER_RE.finditer(rest):
-        if m.group(1) in known:
-            hits.add(m.group(1))
-    return [n for n in known if n in hits]
+    from reasonnav.labels import rooms_in_text as _rooms_in_text
+
+    return _rooms_in_text(text, numbers)
 
 
 def _door_gap(rect: Rect, door: Door, t: float) -> Rect:

@@ -12,6 +12,7 @@ import math
 import re
 from dataclasses import dataclass
 
+from reasonnav.labels import parse_label
 from reasonnav.perception.landmarks import CARDINALS, cardinal_to_yaw, yaw_to_cardinal
 
 NO_INFO_NOTE = "Note: no information gained."
@@ -125,6 +126,10 @@ def parse_directory_answer(text: str) -> str | None:
     if not text:
         return None
     person = _person_lines(text) or str(text)
+    # Formats with a separator ("B-219", "1-101", "3.027") would be cut short by the regexes below.
+    label = parse_label(person)
+    if label is not None and label.sep:
+        return str(label)
     m = _ROOM_RE.search(person)
     if m is None:
         m = _BARE_ROOM_RE.search(person)

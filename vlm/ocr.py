@@ -32,15 +32,13 @@ from typing import Any
 import cv2
 import numpy as np
 
+from reasonnav.labels import parse_label
 from reasonnav.vlm.arrows import ArrowError, classify_arrow
 
 log = logging.getLogger(__name__)
 
 _ENGINE: Any = None
 _ENGINE_LOCK = threading.Lock()  # guards creation and every call (RapidOCR is not re-entrant)
-
-#: Room-number token: optional letter prefix (1-2 letters), 2-5 digits, optional letter suffix.
-ROOM_TOKEN = re.compile(r"(?<![A-Za-z0-9])([A-Za-z]{0,2})[-\s]?(\d{2,5})([A-Za-z]?)(?![0-9])")
 
 #: Highest confidence the offline reader ever reports ("be more conservative with your estimates").
 MAX_CONFIDENCE = 0.95
@@ -254,19 +252,14 @@ def label_mask(image: np.ndarray) -> np.ndarray:
 
 
 def best_room_token(text: str) -> str | None:
-    """The best room-number token in an OCR string (e.g. ``"Room 3027"`` -> ``"3027"``, ``"B214"``).
+    """The best room label in an OCR string (``"Room 3027"`` -> ``"3027"``, ``"B-219"``, ``"3.027"``).
 
-    Picks the token with the most digits; letter prefixes are kept upper-case.
+    Parsed by :mod:`reasonnav.labels` (every format it knows); the label with the most digits
+    wins; letters are upper-case, separators kept as printed.
     """
-    best: tuple[int, str] | None = None
-    for m in ROOM_TOKEN.finditer(text.replace("O", "0") if text.isupper() and any(c.isdigit() for c in text) else text):
-        prefix, digits, suffix = m.group(1).upper(), m.group(2), m.group(3).upper()
-        if prefix in ("ROOM", "RM", "NO"):
-            prefix = ""
-        token = f"{prefix}{digits}{suffix}"
-        if best is None or len(digits) > best[0]:
-            best = (len(digits), token)
-    return None if best is None else best[1]
+    fixed = text.replace("O", "0") if text.isupper() and any(c.isdigit() for c in text) else text
+    lab = parse_label(fixed)
+    return None if lab is None else str(lab)
 
 
 @dataclass
@@ -338,7 +331,8 @@ def read_label(image: np.ndarray) -> LabelResult:
             -2, round(0.5 * max(score, 0.5), 2), raw=text, reason=f"plate visible, text unreadable ({text!r})"
         )
     expected = _expected_chars(glyph_w, glyph_h)
-    if len(token) < expected - 1.5:
+    # The plate may print more than the label ("Room 12"): compare with all characters read.
+    if max(len(token), len(text.strip())) < expected - 1.5:
         return LabelResult(-1, 0.5, raw=text, reason=f"read {token!r} but the plate holds ~{expected:.0f} characters")
     # Conservative calibration: OCR score scaled down, less for small or steeply seen plates.
     size_factor = float(np.clip(plate.width_px / 60.0, 0.6, 1.0))

@@ -35,6 +35,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from reasonnav.labels import RoomLabel, parse_label, row_covers, row_span
 from reasonnav.perception.landmarks import (
     CARDINALS,
     DOOR,
@@ -58,91 +59,11 @@ class ReasonerError(ValueError):
 # ----------------------------------------------------------------------------------------------
 
 
-@dataclass(frozen=True)
-class RoomNumber:
-    """A room number split into letter prefix and integer, e.g. ``B214`` -> ("B", 214)."""
-
-    prefix: str
-    number: int
-    digits: int
-
-    @property
-    def floor(self) -> int:
-        """Floor implied by the number.
-
-        Three- and four-digit numbers carry the floor in their first digit (214 -> 2, 3027 -> 3),
-        five-digit numbers in their first two (12034 -> 12); two-digit numbers give 0.
-        """
-        s = str(self.number).zfill(self.digits)
-        if self.digits >= 5:
-            return int(s[:2])
-        if self.digits >= 3:
-            return int(s[0])
-        return 0
-
-    def __str__(self) -> str:
-        return f"{self.prefix}{self.number:0{self.digits}d}"
-
-
-_NUM = r"(?<![A-Za-z0-9])([A-Za-z]?)(\d{2,5})"
-_RANGE_RE = re.compile(_NUM + r"\s*(?:-|–|—|~|to|through|thru)\s*" + _NUM)
-_SINGLE_RE = re.compile(_NUM + r"(?![0-9])")
-
-
-def parse_room_number(text: str) -> RoomNumber | None:
-    """The room number in a target or label text (``"Room 3027"``, ``"B214"``, ``"room #101"``).
-
-    Returns:
-        The last number token of 2-5 digits with its optional one-letter prefix, or None.
-    """
-    if text is None:
-        return None
-    best = None
-    for m in _SINGLE_RE.finditer(str(text)):
-        prefix = m.group(1).upper()
-        best = RoomNumber(prefix, int(m.group(2)), len(m.group(2)))
-    return best
-
-
-def text_mentions(text: str, target: RoomNumber) -> bool:
-    """Whether a sign row's text covers the target: a range ``3026-3040`` holding it, or the number."""
-    s = str(text)
-    spans: list[tuple[int, int]] = []
-    for m in _RANGE_RE.finditer(s):
-        spans.append(m.span())
-        p1, n1, p2, n2 = m.group(1).upper(), int(m.group(2)), m.group(3).upper(), int(m.group(4))
-        prefix = p1 or p2
-        if (p1 and p2 and p1 != p2) or prefix != target.prefix:
-            continue
-        lo, hi = min(n1, n2), max(n1, n2)
-        if lo <= target.number <= hi:
-            return True
-    for m in _SINGLE_RE.finditer(s):
-        if any(a <= m.start() < b for a, b in spans):
-            continue
-        if m.group(1).upper() == target.prefix and int(m.group(2)) == target.number:
-            return True
-    return False
-
-
-def row_span(text: str, target: RoomNumber) -> tuple[int, int] | None:
-    """The (low, high) numbers of the range in a sign row that covers the target (or (n, n))."""
-    s = str(text)
-    spans: list[tuple[int, int]] = []
-    for m in _RANGE_RE.finditer(s):
-        spans.append(m.span())
-        p1, n1, p2, n2 = m.group(1).upper(), int(m.group(2)), m.group(3).upper(), int(m.group(4))
-        if (p1 and p2 and p1 != p2) or (p1 or p2) != target.prefix:
-            continue
-        lo, hi = min(n1, n2), max(n1, n2)
-        if lo <= target.number <= hi:
-            return lo, hi
-    for m in _SINGLE_RE.finditer(s):
-        if any(a <= m.start() < b for a, b in spans):
-            continue
-        if m.group(1).upper() == target.prefix and int(m.group(2)) == target.number:
-            return target.number, target.number
-    return None
+# One parser for every label format (``N117``, ``B-219``, ``1-101``, ``3.027``, ``3027A``,
+# ``Room 12``): numbers are compared only within one series (prefix, block).
+RoomNumber = RoomLabel
+parse_room_number = parse_label
+text_mentions = row_covers
 
 
 # ----------------------------------------------------------------------------------------------
@@ -363,12 +284,12 @@ def _door_number(lm: Landmark) -> RoomNumber | None:
     return parse_room_number(str(label))
 
 
-def _read_doors(lms: list[Landmark], prefix: str | None) -> list[tuple[Landmark, RoomNumber]]:
-    """Visited doors with a readable number (of ``prefix`` unless it is None), with their numbers."""
+def _read_doors(lms: list[Landmark], series: tuple[str, str] | None) -> list[tuple[Landmark, RoomNumber]]:
+    """Visited doors with a readable label (of ``series`` unless it is None), with their labels."""
     out = []
     for lm in lms:
         n = _door_number(lm) if lm.category == DOOR and lm.visited else None
-        if n is not None and (prefix is None or n.prefix == prefix):
+        if n is not None and (series is None or n.series == series):
             out.append((lm, n))
     return out
 
@@ -709,7 +630,7 @@ class SymbolicReasoner:
             return None
         read = [
             (robot.distance_to(lm.xy), n)
-            for lm, n in _read_doors(lms, goal.prefix if goal is not None else None)
+            for lm, n in _read_doors(lms, goal.series if goal is not None else None)
             if robot.distance_to(lm.xy) <= self.recalibrate
         ]
         last = min(read, key=lambda t: t[0])[1] if read else None
@@ -805,7 +726,7 @@ class SymbolicReasoner:
         opposite sides of a corridor). A pair that puts the target more than
         ``max_extrapolation`` metres away gives no spot.
         """
-        doors = _read_doors(lms, goal.prefix)
+        doors = _read_doors(lms, goal.series)
         spots: list[tuple[tuple[float, float], tuple[str, str], float]] = []
         seen: set[tuple[str, str]] = set()
         same_parity = [d for d in doors if d[1].number % 2 == goal.number % 2]
@@ -835,7 +756,7 @@ class SymbolicReasoner:
         Taken from the nearest same-wall pair (:meth:`_wall_pair`) of read doors near the robot;
         None without one.
         """
-        doors = [d for d in _read_doors(lms, goal.prefix) if robot.distance_to(d[0].xy) <= 2 * self.recalibrate]
+        doors = [d for d in _read_doors(lms, goal.series) if robot.distance_to(d[0].xy) <= 2 * self.recalibrate]
         for anchor, an in sorted(doors, key=lambda d: robot.distance_to(d[0].xy)):
             pair = self._wall_pair(anchor, an, doors)
             if pair is None:
