@@ -51,10 +51,15 @@ def _cmd_world_list(args: argparse.Namespace) -> int:
 
 def _cmd_world_validate(args: argparse.Namespace) -> int:
     from reasonnav.sim.floorplan import load_floorplan
+    from reasonnav.sim.goalcheck import check_goal
 
     plan = load_floorplan(args.world)
     rooms = sum(len(f.rooms) for f in plan.floors)
+    found = check_goal(plan, args.goal) if getattr(args, "goal", None) else None  # UnreachableGoalError: exit 2
     print(f"{args.world}: valid ({len(plan.floors)} floor(s), {rooms} rooms, {len(plan.elevators)} elevator(s))")
+    if found is not None:
+        print(f"goal {args.goal!r}: room {found.room} on floor {found.floor}"
+              + (f", via floors {list(found.floors_path)}" if len(found.floors_path) > 1 else ""))
     return 0
 
 
@@ -82,12 +87,64 @@ def _cmd_explore(args: argparse.Namespace) -> int:
 
 
 # -- run -------------------------------------------------------------------------------------
+def check_out_dir(out: Path, flag: str = "--out") -> Path:
+    """An output folder that can be one: not an existing file, nor under one.
+
+    Raises:
+        OutputPathError: naming the file in the way.
+    """
+    from reasonnav.errors import OutputPathError
+
+    for p in (out, *out.parents):
+        if p.exists() and not p.is_dir():
+            raise OutputPathError(f"{flag} {str(out)!r}: {str(p)!r} is a file, not a folder")
+        if p.exists():
+            break
+    return out
+
+
+def check_base_url(url: str, allow_insecure: bool = False) -> str:
+    """An OpenAI-compatible server URL: http(s) only, plain http only to this machine unless opted in.
+
+    The API key travels as a bearer token: over plain http to another host anyone on the way reads it.
+
+    Raises:
+        UrlError: another scheme, no host, or plain http to a non-loopback host without ``allow_insecure``.
+    """
+    import ipaddress
+    from urllib.parse import urlsplit
+
+    from reasonnav.errors import UrlError, redact
+
+    try:
+        parts = urlsplit(url)
+        host = parts.hostname or ""
+    except ValueError as exc:
+        raise UrlError(f"--base-url {redact(url)!r} is not a URL: {exc}") from None
+    if parts.scheme not in ("http", "https") or not host:
+        raise UrlError(f"--base-url {redact(url)!r} must be an http:// or https:// URL with a host, "
+                       "e.g. http://localhost:8000/v1")
+    if parts.scheme == "http" and not allow_insecure:
+        try:
+            loopback = ipaddress.ip_address(host).is_loopback
+        except ValueError:
+            loopback = host == "localhost" or host.endswith(".localhost")
+        if not loopback:
+            raise UrlError(f"--base-url {redact(url)!r} is plain http to another host: the API key would travel "
+                           "unencrypted; use https, a loopback address, or pass --allow-insecure-http")
+    return url
+
+
 def _cmd_run(args: argparse.Namespace) -> int:
-    from reasonnav.episode import EpisodeConfig, run_episode
+    from reasonnav.episode import EpisodeConfig, parse_goal, run_episode
+    from reasonnav.sim.floorplan import load_floorplan
+    from reasonnav.sim.goalcheck import check_goal
 
     goal = None if args.goal in (None, "", "none", "None") else args.goal
+    parse_goal(goal)  # GoalError (exit 2) for a malformed goal, before the file names use it
     tag = (goal or "ask").replace(" ", "_").replace(".", "")
-    out = Path(args.out or f"runs/{Path(args.world).stem}-{tag}-{args.ablation}-s{args.seed}")
+    out = check_out_dir(Path(args.out or f"runs/{Path(args.world).stem}-{tag}-{args.ablation}-s{args.seed}"))
+    plan = load_floorplan(args.world)
     kwargs = dict(
         world=args.world,
         goal=goal,
@@ -101,7 +158,11 @@ def _cmd_run(args: argparse.Namespace) -> int:
         progress=not args.quiet,
     )
     if args.start:
-        kwargs["start"] = _parse_start(args.start, args.world)
+        kwargs["start"] = _parse_start(args.start, args.world, plan)
+    start_floor = kwargs["start"].floor if args.start else None
+    check_goal(plan, goal, start_floor)  # an impossible task is refused before the clock starts
+    if args.detector == "owl":
+        kwargs["owl_model"] = _owl_model(args.owl_model)
     if args.backend == "openai":
         kwargs["backend_config"] = _openai_config(args)
     cfg = EpisodeConfig(**kwargs)
@@ -120,6 +181,7 @@ def _openai_config(args: argparse.Namespace) -> dict[str, object]:
     import os
 
     base_url = args.base_url or os.environ.get("REASONNAV_BASE_URL") or "https://api.openai.com/v1"
+    check_base_url(base_url, allow_insecure=bool(getattr(args, "allow_insecure_http", False)))
     has_key = bool(os.environ.get("OPENAI_API_KEY") or os.environ.get("REASONNAV_API_KEY"))
     replaying = args.vlm_cache and args.vlm_cache_mode == "replay"
     if "api.openai.com" in base_url and not has_key and not replaying:
@@ -135,20 +197,44 @@ def _openai_config(args: argparse.Namespace) -> dict[str, object]:
     return cfg
 
 
-def _parse_start(text: str, world: str) -> object:
+def _parse_start(text: str, world: str, plan: object | None = None) -> object:
+    """``--start x,y[,yaw_deg[,floor]]``, checked against the plan (StartPoseError: exit 2)."""
+    import math
+
+    from reasonnav.errors import StartPoseError
     from reasonnav.sim.floorplan import Start, load_floorplan
+    from reasonnav.sim.goalcheck import check_start
 
     parts = [p for p in text.replace(",", " ").split() if p]
     try:
         vals = [float(p) for p in parts]
     except ValueError as exc:
-        raise CliError(f"--start must be 'x,y[,yaw_deg[,floor]]' in metres/degrees, got {text!r}") from exc
+        raise CliError(f"--start must be 'x,y[,yaw_deg[,floor]]' in metres/degrees, got {text[:80]!r}") from exc
     if len(vals) < 2 or len(vals) > 4:
-        raise CliError(f"--start must be 'x,y[,yaw_deg[,floor]]', got {text!r}")
+        raise CliError(f"--start must be 'x,y[,yaw_deg[,floor]]', got {text[:80]!r}")
+    if not all(math.isfinite(v) for v in vals):
+        raise StartPoseError(f"--start {text[:80]!r}: every value must be a finite number")
     x, y = vals[0], vals[1]
     yaw = vals[2] if len(vals) > 2 else 0.0
-    floor = int(vals[3]) if len(vals) > 3 else load_floorplan(world).start.floor
+    plan = plan if plan is not None else load_floorplan(world)
+    if len(vals) > 3 and vals[3] != int(vals[3]):
+        raise StartPoseError(f"--start {text[:80]!r}: the floor must be a whole number")
+    floor = int(vals[3]) if len(vals) > 3 else plan.start.floor  # type: ignore[attr-defined]
+    check_start(plan, x, y, floor, yaw)  # type: ignore[arg-type]
     return Start(floor=floor, x=x, y=y, yaw=yaw)
+
+
+def _owl_model(path: str | None) -> str:
+    """``--owl-model DIR`` for ``--detector owl``: a folder that exists (DetectorUnavailable: exit 2)."""
+    from reasonnav.perception.detector import DetectorUnavailable
+
+    if not path:
+        raise DetectorUnavailable("--detector owl needs --owl-model DIR: a local OWL-ViT/OWLv2 checkpoint folder "
+                                  "(nothing is downloaded)")
+    if not Path(path).is_dir():
+        raise DetectorUnavailable(f"--owl-model {path!r}: no such folder (a local OWL-ViT/OWLv2 checkpoint "
+                                  "folder with config.json and weights)")
+    return path
 
 
 # -- tree ------------------------------------------------------------------------------------
@@ -213,8 +299,12 @@ def build_parser() -> argparse.ArgumentParser:
                    help="record answers to --vlm-cache, or replay them without a server (default: record)")
     r.add_argument("--seed", type=int, default=0, help="seed for noise, detector errors and NPC wording")
     r.add_argument("--time-limit", type=float, default=900.0, help="simulated seconds (default: 900, the paper's)")
-    r.add_argument("--detector", default="default", choices=["default", "ideal"],
-                   help="sim detector error model (default: realistic)")
+    r.add_argument("--detector", default="default", choices=["default", "ideal", "owl"],
+                   help="default / ideal: the sim detector's error model (default: realistic); owl: OWL-ViT on the "
+                   "rendered frames (needs --owl-model)")
+    r.add_argument("--owl-model", help="with --detector owl: local OWL-ViT/OWLv2 checkpoint folder")
+    r.add_argument("--allow-insecure-http", action="store_true",
+                   help="allow a plain http:// --base-url on another host (the API key travels unencrypted)")
     r.add_argument("--speech", default="text", choices=["text", "audio"],
                    help="dialogue channel: text, or real TTS + STT (needs a vosk model)")
     r.add_argument("--out", help="episode folder (JSONL log, map pictures)")
@@ -239,6 +329,8 @@ def build_parser() -> argparse.ArgumentParser:
     ws.set_defaults(func=_cmd_world_show)
     wv = wsub.add_parser("validate", help="check a floor-plan file and print a summary")
     wv.add_argument("world", help="built-in world name or floor-plan file")
+    wv.add_argument("--goal", help="also check that this goal (room number or staff name) is reachable from the "
+                    "plan's start")
     wv.set_defaults(func=_cmd_world_validate)
     wl = wsub.add_parser("list", help="list the built-in worlds")
     wl.set_defaults(func=_cmd_world_list)
@@ -292,10 +384,10 @@ def main(argv: list[str] | None = None) -> int:
         print(f"reasonnav: error: {exc}", file=sys.stderr)
         return 2
     except Exception as exc:  # noqa: BLE001 - user-facing errors get one clear line
-        from reasonnav.errors import is_user_error
+        from reasonnav.errors import is_user_error, user_message
 
         if is_user_error(exc):
-            print(f"reasonnav: error: {exc}", file=sys.stderr)
+            print(f"reasonnav: error: {user_message(exc)}", file=sys.stderr)  # redacted and capped
             return 2
         raise
 
