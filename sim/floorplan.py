@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Annotated, Any, Literal
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from reasonnav.errors import InputLimitError, brief, shorten
 
@@ -133,7 +133,8 @@ class Sign(_Strict):
         pos: plate centre (x, y), metres.
         facing: direction the printed face points to, degrees CCW from East.
         height: plate centre height above the floor, metres.
-        rows: at least one row.
+        rows: at least one row. In the file, rows may instead (or also) be written by compass
+            direction, ``east: ["3005-3016"]``: :func:`compass_rows` turns them into arrows on load.
     """
 
     id: Text
@@ -141,6 +142,12 @@ class Sign(_Strict):
     facing: Num
     rows: list[SignRow] = Field(min_length=1, max_length=20)
     height: Num = 1.6
+
+    @model_validator(mode="before")
+    @classmethod
+    def _compass(cls, data: Any) -> Any:
+        """Rows written by compass direction (``east: [...]``) become viewer-relative rows on load."""
+        return compass_rows(data)
 
 
 class Poster(_Strict):
@@ -589,6 +596,54 @@ def arrow_yaw(facing: float, arrow: Arrow) -> float:
     offset = {"forward": 0.0, "backwards": 180.0, "left": 90.0, "right": -90.0}[arrow]
     yaw = (view + offset) % 360.0
     return yaw - 360.0 if yaw > 180.0 else yaw
+
+
+COMPASS_YAW = {"east": 0.0, "north": 90.0, "west": 180.0, "south": -90.0}
+"""Compass words a sign may use instead of rows (``east: ["3001-3012"]``), as map yaw in degrees."""
+
+
+def compass_arrow(facing: float, direction: str) -> Arrow:
+    """The viewer-relative arrow that points ``direction`` (``east``...) on a sign facing ``facing`` degrees.
+
+    Raises:
+        ValueError: no arrow of this sign points that way within 1 degree (the sign is not
+            axis-aligned), or the word is not a compass direction.
+    """
+    if direction not in COMPASS_YAW:
+        raise ValueError(f"{direction!r} is not a compass direction (use {', '.join(COMPASS_YAW)})")
+    for arrow in ("forward", "backwards", "left", "right"):
+        diff = (arrow_yaw(facing, arrow) - COMPASS_YAW[direction] + 180.0) % 360.0 - 180.0  # type: ignore[arg-type]
+        if abs(diff) < 1.0:
+            return arrow  # type: ignore[return-value]
+    raise ValueError(
+        f"a sign facing {facing} deg has no arrow pointing {direction}: compass rows need a facing of "
+        "0, 90, 180 or -90 deg; write rows with arrows (left/right/forward/backwards) instead"
+    )
+
+
+def compass_rows(data: Any) -> Any:
+    """Turn a sign mapping's compass keys (``north``/``south``/``east``/``west``: row texts) into rows.
+
+    The new rows follow the sign's ``rows`` (if any), in the order the keys are written. Data that
+    is not a mapping, or a sign whose ``facing`` is not a number, is returned for the schema to report.
+    """
+    if not isinstance(data, dict) or not any(k in data for k in COMPASS_YAW):
+        return data
+    facing = data.get("facing")
+    if isinstance(facing, bool) or not isinstance(facing, int | float):
+        return data
+    data = dict(data)
+    rows = list(data.get("rows") or [])
+    for key in [k for k in data if k in COMPASS_YAW]:
+        texts = data.pop(key)
+        if isinstance(texts, str):
+            texts = [texts]
+        if not isinstance(texts, list):
+            raise ValueError(f"{key}: must be a list of row texts (got {brief(texts)})")
+        arrow = compass_arrow(float(facing), key)
+        rows += [{"arrow": arrow, "text": t} for t in texts]
+    data["rows"] = rows
+    return data
 
 
 def rooms_in_text(text: str, numbers: Iterable[str]) -> list[str]:
