@@ -14,6 +14,8 @@ EPILOG = """examples:
   reasonnav run --world hospital --goal "Dr. Lee"     find a staff member's office
   reasonnav explore --world hospital --seed 1         map a floor by closest-frontier exploration
   reasonnav world show hospital --out out/hospital    floor-plan picture and a camera frame
+  reasonnav world validate my_building.yaml         every authoring check, each problem with a fix
+  reasonnav suite validate my_suite.yaml            check every task before running it
   reasonnav world generate --seed 3 --rooms 200 --floors 2 --out big.yaml
   reasonnav tree --out out/tree                       print the behaviour tree, write dot/svg/png
   reasonnav bench nav                                 planner / frontier / sim speed ratios
@@ -50,17 +52,41 @@ def _cmd_world_list(args: argparse.Namespace) -> int:
 
 
 def _cmd_world_validate(args: argparse.Namespace) -> int:
-    from reasonnav.sim.floorplan import load_floorplan
     from reasonnav.sim.goalcheck import check_goal
+    from reasonnav.sim.validate import print_findings, validate_world
 
-    plan = load_floorplan(args.world)
+    report = validate_world(args.world)
+    strict = bool(getattr(args, "strict", False))
+    errors, warnings = report.errors(strict), report.warnings()
+    plan = report.plan
+    if plan is None or errors:
+        what = f"{len(errors)} error(s)" + (f", {len(warnings)} warning(s) counted as errors" if strict else "")
+        print(f"{args.world}: INVALID, {what}")
+        print_findings(report.findings, strict)
+        return 2
     rooms = sum(len(f.rooms) for f in plan.floors)
     found = check_goal(plan, args.goal) if getattr(args, "goal", None) else None  # UnreachableGoalError: exit 2
-    print(f"{args.world}: valid ({len(plan.floors)} floor(s), {rooms} rooms, {len(plan.elevators)} elevator(s))")
+    print(f"{args.world}: valid ({len(plan.floors)} floor(s), {rooms} rooms, {len(plan.elevators)} elevator(s)), "
+          f"{len(warnings)} warning(s)")
+    print_findings(warnings)
     if found is not None:
         print(f"goal {args.goal!r}: room {found.room} on floor {found.floor}"
               + (f", via floors {list(found.floors_path)}" if len(found.floors_path) > 1 else ""))
     return 0
+
+
+def _cmd_suite_validate(args: argparse.Namespace) -> int:
+    from reasonnav.evaluation import load_suite
+    from reasonnav.sim.validate import check_suite, print_findings
+
+    suite = load_suite(args.suite)
+    findings = check_suite(suite)
+    errors = [f for f in findings if args.strict or f.severity == "error"]
+    verdict = "INVALID" if errors else "valid"
+    print(f"{args.suite}: {verdict} ({len(suite.tasks)} task(s)), {len(errors)} error(s), "
+          f"{len(findings) - len(errors)} warning(s)")
+    print_findings(findings, args.strict)
+    return 2 if errors else 0
 
 
 def _cmd_world_generate(args: argparse.Namespace, rest: list[str]) -> int:
@@ -327,7 +353,12 @@ def build_parser() -> argparse.ArgumentParser:
     ws.add_argument("world", help="built-in world name or floor-plan file")
     ws.add_argument("--out", default="out/world", help="output folder (default: out/world)")
     ws.set_defaults(func=_cmd_world_show)
-    wv = wsub.add_parser("validate", help="check a floor-plan file and print a summary")
+    wv = wsub.add_parser("validate", help="check a floor plan: every problem with its element and a fix",
+                         description="Load a floor plan and run every authoring check: schema and consistency, "
+                         "walls between rooms and corridors, start and people clear of walls, every room "
+                         "reachable, sign arrows checked by route, and warnings for what the agent cannot use "
+                         "or may misread. Exit 0 when valid (warnings allowed), 2 on errors.")
+    wv.add_argument("--strict", action="store_true", help="treat warnings as errors")
     wv.add_argument("world", help="built-in world name or floor-plan file")
     wv.add_argument("--goal", help="also check that this goal (room number or staff name) is reachable from the "
                     "plan's start")
@@ -337,6 +368,16 @@ def build_parser() -> argparse.ArgumentParser:
     wg = wsub.add_parser("generate", help="seeded building generator (see: reasonnav world generate --help)",
                          add_help=False)
     wg.set_defaults(func=_cmd_world_generate, passthrough=True)
+
+    su = sub.add_parser("suite", help="task suites: validate")
+    susub = su.add_subparsers(dest="suite_command", metavar="ACTION")
+    sv = susub.add_parser("validate", help="check every task of a suite before running it",
+                          description="Check every task of a suite file (or built-in suite): its world (all "
+                          "of world validate's errors), start pose clear of walls and people, goal present, "
+                          "labelled and reachable, time limit. Exit 0 when valid, 2 on errors.")
+    sv.add_argument("suite", help="suite YAML file or built-in suite name")
+    sv.add_argument("--strict", action="store_true", help="treat warnings as errors")
+    sv.set_defaults(func=_cmd_suite_validate)
 
     t = sub.add_parser("tree", help="print the behaviour tree and write dot / svg / png")
     t.add_argument("--out", help="folder for reasonnav_tree.dot/.svg/.png")
@@ -369,7 +410,7 @@ def main(argv: list[str] | None = None) -> int:
     if not getattr(args, "command", None):
         parser.print_help()
         return 0
-    if getattr(args, "world_command", "x") is None:
+    if getattr(args, "world_command", "x") is None or getattr(args, "suite_command", "x") is None:
         parser.parse_args([args.command, "--help"])
     try:
         if getattr(args, "passthrough", False):
