@@ -523,7 +523,14 @@ def _final_map(robot: Any, bank: Any, trajectory: list[tuple[float, float]], out
         from reasonnav.perception.map_image import render_decision_map, save_png
 
         snap = bank.snapshot(robot.pose(), robot.floor())
-        img = render_decision_map(robot.occupancy(), snap, size=768, trajectory=trajectory)
+        grid = robot.occupancy()
+        # The grid itself too: failure causes and map IoU compare it with the true floor plan.
+        import numpy as np
+
+        out_dir.mkdir(parents=True, exist_ok=True)
+        np.savez_compressed(out_dir / "map_final.npz", data=grid.data, resolution=grid.resolution,
+                            origin=np.asarray(grid.origin, dtype=float), floor=int(robot.floor()))
+        img = render_decision_map(grid, snap, size=768, trajectory=trajectory)
         return Path(save_png(img, out_dir / "map_final.png"))
     except Exception:  # the picture is a by-product: never fail an episode over it
         return None
