@@ -136,15 +136,21 @@ def resolve_world(spec: str, base_dir: Path, cache_dir: Path) -> str:
     """
     if spec.startswith("generate:"):
         from reasonnav.sim.floorplan import dump_floorplan
-        from reasonnav.sim.generator import generate
+        from reasonnav.sim.generator import STYLES, generate
 
-        kw: dict[str, int] = {}
+        kw: dict[str, Any] = {}
         for part in spec[len("generate:") :].split(","):
             if not part.strip():
                 continue
             k, _, v = part.partition("=")
+            if k.strip() == "style" and v.strip() in STYLES:
+                kw["style"] = v.strip()
+                continue
             if k.strip() not in ("seed", "rooms", "floors", "wings") or not v.strip().isdigit():
-                raise SuiteError(f"bad generator spec {spec!r}: use generate:seed=N,rooms=R,floors=F[,wings=W]")
+                raise SuiteError(
+                    f"bad generator spec {spec!r}: use generate:seed=N,rooms=R,floors=F[,wings=W][,style=S] "
+                    f"(styles: {', '.join(STYLES)})"
+                )
             kw[k.strip()] = int(v)
         name = "gen_" + "_".join(f"{k}{v}" for k, v in sorted(kw.items())) + ".yaml"
         out = cache_dir / name

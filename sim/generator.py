@@ -25,6 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
+from reasonnav.labels import RoomLabel, find_ranges, parse_label
 from reasonnav.sim.floorplan import (
     Arrow,
     Corridor,
@@ -110,6 +111,60 @@ _POSTERS = [
 ]
 
 
+@dataclass(frozen=True)
+class Style:
+    """A building style: how rooms are labelled, how corridors are numbered, what signs say.
+
+    Attributes:
+        name: the ``--style`` name.
+        label_format: ``auto`` (the classic draw: floor-prefixed sequential blocks or wing letters),
+            ``letters`` (``B214``: wing letter, floor, number per wing), ``dashed`` (``B-214``),
+            ``blocks`` (``2-114``: wing number, dash, floor and number), ``dotted`` (``3.027``: floor,
+            dot, number), ``plain`` (``3027``), ``rooms`` (plates ``Room 12``, numbered over the whole
+            building, no floor digit).
+        pattern: numbering along every corridor (``ascending``, ``descending``, ``odd_even``,
+            ``loop``); None draws one per corridor.
+        wing_pattern: the same for the wings only (None: as ``pattern``).
+        suffix_rate: probability that a room beside another becomes its lettered sub-room (``3027A``).
+        signs: ``ranges`` (rows list room ranges) or ``none`` (no signs on any floor).
+        elevator: ``spine`` (on the spine corridor) or ``lobby`` (at the far end of the last wing:
+            off-centre, in a lobby off the spine).
+        elevator_rows: signs also point to the elevator (multi-floor buildings).
+        knows_fraction: share of the floor's rooms a nurse knows (patients know a few public rooms).
+    """
+
+    name: str
+    label_format: str = "auto"
+    pattern: str | None = None
+    wing_pattern: str | None = None
+    suffix_rate: float = 0.0
+    signs: str = "ranges"
+    elevator: str = "spine"
+    elevator_rows: bool = False
+    knows_fraction: float = 0.6
+
+
+STYLES: dict[str, Style] = {
+    s.name: s
+    for s in (
+        Style("classic"),
+        Style("letters", label_format="letters", elevator_rows=True),
+        Style("dashed", label_format="dashed", elevator_rows=True),
+        Style("blocks", label_format="blocks", elevator_rows=True),
+        Style("dotted", label_format="dotted", elevator_rows=True),
+        Style("suffix", label_format="plain", suffix_rate=0.2, elevator_rows=True),
+        Style("rooms", label_format="rooms", elevator_rows=True),
+        Style("descending", label_format="plain", pattern="descending", elevator_rows=True),
+        Style("oddeven", label_format="plain", pattern="odd_even", elevator_rows=True),
+        Style("uwings", label_format="letters", pattern="ascending", wing_pattern="loop", elevator_rows=True),
+        Style("nosigns", label_format="plain", signs="none", knows_fraction=0.4),
+        Style("lobby", label_format="dashed", elevator="lobby", elevator_rows=True),
+        Style("partial", label_format="blocks", knows_fraction=0.25, elevator_rows=True),
+    )
+}
+"""Building styles for ``world generate --style`` (``classic`` is the generator as it always was)."""
+
+
 @dataclass
 class _Slot:
     """A room position in the skeleton (shared by every floor)."""
@@ -131,6 +186,8 @@ class _Skeleton:
     slots: list[_Slot] = field(default_factory=list)
     elevators: list[tuple[Rect, Door]] = field(default_factory=list)
     signs: list[tuple[float, float, float, float, int]] = field(default_factory=list)  # x, y, facing, jx, wing
+    # Per elevator: (corridor index, spine x where its route meets the spine), as for room slots.
+    elevator_anchor: list[tuple[int, float]] = field(default_factory=list)
 
 
 def _r3(rect: Rect) -> Rect:
@@ -156,8 +213,14 @@ def _door_on(length: float, rng: np.random.Generator, wall: str, width: float) -
     return Door(wall=wall, offset=round(off, 2), width=width)
 
 
-def _build_skeleton(rng: np.random.Generator, per_floor: int, wings: int, elevators: int) -> _Skeleton:
-    """Lay out corridors and room slots for ``per_floor`` rooms."""
+def _build_skeleton(
+    rng: np.random.Generator, per_floor: int, wings: int, elevators: int, lobby: bool = False
+) -> _Skeleton:
+    """Lay out corridors and room slots for ``per_floor`` rooms.
+
+    With ``lobby`` (and at least one wing) the first elevator stands at the far end of the last
+    wing instead of on the spine.
+    """
     sk = _Skeleton()
     w = CORRIDOR_WIDTH
     depth = round(float(rng.uniform(4.0, 5.5)), 1)
@@ -165,6 +228,8 @@ def _build_skeleton(rng: np.random.Generator, per_floor: int, wings: int, elevat
     weights = np.array([1.0 if i % 2 == 0 else 2.0 for i in range(n_sections)]) * rng.uniform(0.7, 1.3, n_sections)
     ends = int(rng.integers(0, 3)) if per_floor >= 6 else 0  # spine end rooms (0..2)
     wing_ends = [bool(rng.random() < 0.5) for _ in range(wings)] if per_floor >= 8 else [False] * wings
+    if lobby and wings > 0 and elevators > 0:
+        wing_ends[-1] = False  # the elevator lobby closes the last wing instead of a room
     side_total = per_floor - ends - sum(wing_ends)
     counts = np.floor(weights / weights.sum() * side_total).astype(int)
     for i in rng.permutation(n_sections)[: side_total - int(counts.sum())]:
@@ -176,7 +241,8 @@ def _build_skeleton(rng: np.random.Generator, per_floor: int, wings: int, elevat
     x = 0.0
     n_y = (w + WALL, w + WALL + depth)
     s_y = (-WALL - depth, -WALL)
-    elev_left = elevators
+    lobby = lobby and wings > 0 and elevators > 0
+    elev_left = elevators - 1 if lobby else elevators
     for k in range(wings + 1):
         n_rooms = int(counts[2 * k])
         north_n = n_rooms // 2 + (int(rng.integers(0, 2)) if n_rooms % 2 else 0)
@@ -200,6 +266,7 @@ def _build_skeleton(rng: np.random.Generator, per_floor: int, wings: int, elevat
                     wall_name = "north"
                 if kind == "elevator":
                     sk.elevators.append((rect, Door(wall=wall_name, offset=1.0, width=1.0)))
+                    sk.elevator_anchor.append((0, (a + b) / 2))
                 else:
                     door = _door_on(b - a, rng, wall_name, 1.0 if rng.random() < 0.8 else 1.2)
                     cx = a + door.offset
@@ -236,7 +303,18 @@ def _build_skeleton(rng: np.random.Generator, per_floor: int, wings: int, elevat
                 door = _door_on(b - a, rng, "east" if si == 0 else "west", 1.0)
                 t = a + door.offset if side > 0 else (b - a) - door.offset + a
                 sk.slots.append(_Slot(rect, door, ci, si, t, jx + w / 2))
-        if wing_ends[k]:
+        if lobby and k == wings - 1:
+            # The elevator lobby closes the last wing (no end room there).
+            c = sk.corridors[ci]
+            if side > 0:
+                rect = (jx + 0.2, round(c[3] + WALL, 3), jx + 2.2, round(c[3] + WALL + 2.0, 3))
+                door = Door(wall="south", offset=1.0, width=1.0)
+            else:
+                rect = (jx + 0.2, round(c[1] - WALL - 2.0, 3), jx + 2.2, round(c[1] - WALL, 3))
+                door = Door(wall="north", offset=1.0, width=1.0)
+            sk.elevators.append((_r3(rect), door))
+            sk.elevator_anchor.append((ci, jx + w / 2))
+        elif wing_ends[k]:
             c = sk.corridors[ci]
             if side > 0:
                 rect = (jx - 0.6, c[3] + WALL, jx + w + 0.6, round(c[3] + WALL + 4.0, 3))
@@ -295,9 +373,34 @@ def _order(slots: list[tuple[int, _Slot]], pattern: str) -> list[list[int]]:
     return seq
 
 
-def _split_key(number: str) -> tuple[str, int]:
-    head = number.rstrip("0123456789")
-    return head, int(number[len(head) :] or 0)
+def _label_text(fmt: str, ci: int, level: int, counter: int, width: int) -> str:
+    """A room's label in a style's format (corridor ``ci``, floor ``level``, ``counter`` along it)."""
+    letter = chr(ord("A") + ci)
+    if fmt == "letters":
+        return f"{letter}{level}{counter:0{width}d}"
+    if fmt == "dashed":
+        return f"{letter}-{level}{counter:0{width}d}"
+    if fmt == "blocks":
+        return f"{ci + 1}-{level}{counter:0{width}d}"
+    if fmt == "dotted":
+        return f"{level}.{counter:03d}"
+    return f"{level}{counter:0{width}d}"
+
+
+def _split_key(number: str) -> tuple[str, int, str]:
+    """(series, number, suffix) of a label, for ordering and for runs of one series."""
+    lab = parse_label(number)
+    if lab is None:
+        return number, 0, ""
+    return f"{lab.prefix}{lab.block}", lab.number, lab.suffix
+
+
+def _range_end(number: str) -> str:
+    """A range end as printed: a sub-room's letter dropped (``3020-3027`` covers ``3027A``)."""
+    lab = parse_label(number)
+    if lab is None or not lab.suffix:
+        return number
+    return str(RoomLabel(lab.prefix, lab.block, lab.number, lab.digits, "", lab.sep))
 
 
 def _runs(members: set[str], ordered: Sequence[str]) -> list[str]:
@@ -313,7 +416,33 @@ def _runs(members: set[str], ordered: Sequence[str]) -> list[str]:
         current = [num] if num in members else []
     if current:
         runs.append(current)
-    return [f"{r[0]}-{r[-1]}" if len(r) > 1 else r[0] for r in runs]
+    def text(r: list[str]) -> str:
+        if len(r) == 1:
+            return r[0]
+        a, b = _range_end(r[0]), _range_end(r[-1])
+        # "1-101 to 1-120" and "86 to 101": a dash would read as one label ("86-101") or be ambiguous.
+        dashed = f"{a}-{b}"
+        ranges = find_ranges(dashed)
+        return dashed if "-" not in a and len(ranges) == 1 and ranges[0].lo != ranges[0].hi else f"{a} to {b}"
+
+    def exact(r: list[str]) -> bool:
+        return set(rooms_in_text(text(r), ordered)) <= members
+
+    out: list[str] = []
+    for r in runs:
+        # A range whose end is a sub-room (or has one in another direction) would cover rooms
+        # that are not in this direction: peel such ends off as single labels.
+        head: list[str] = []
+        tail: list[str] = []
+        while len(r) > 1 and not exact(r):
+            if len(tail) <= len(head):
+                tail.insert(0, r[-1])
+                r = r[:-1]
+            else:
+                head.append(r[0])
+                r = r[1:]
+        out += head + [text(r)] + tail
+    return out
 
 
 def _arrow_for(facing: float, direction: float) -> Arrow:
@@ -324,7 +453,9 @@ def _arrow_for(facing: float, direction: float) -> Arrow:
     raise AssertionError(f"no arrow points {direction} deg from a sign facing {facing} deg")
 
 
-def generate(seed: int, rooms: int = 40, floors: int = 1, wings: int | None = None) -> FloorPlan:
+def generate(
+    seed: int, rooms: int = 40, floors: int = 1, wings: int | None = None, style: str = "classic"
+) -> FloorPlan:
     """Generate a valid, seeded building.
 
     Args:
@@ -333,6 +464,8 @@ def generate(seed: int, rooms: int = 40, floors: int = 1, wings: int | None = No
         floors: storeys (levels 1..floors); an elevator joins them when > 1.
         wings: wings branching off the spine corridor on each floor (0 = a single corridor);
             chosen from the rooms per floor when omitted.
+        style: a :data:`STYLES` name (label format, numbering, signs, elevator place); ``classic``
+            draws everything from the seed as the generator always did.
 
     Returns:
         A plan that passes :func:`reasonnav.sim.floorplan.validate_plan`.
@@ -351,14 +484,31 @@ def generate(seed: int, rooms: int = 40, floors: int = 1, wings: int | None = No
         wings = int(np.clip(round(per[0] / 14) - 1, 0, 8))
     if wings < 0 or wings > 30:
         raise ValueError(f"wings must be within 0..30 (got {wings})")
+    if style not in STYLES:
+        raise ValueError(f"unknown style {style!r}; choose one of {', '.join(STYLES)}")
+    st = STYLES[style]
+    if st.label_format == "rooms" and rooms > 999:
+        raise ValueError(f"style 'rooms' numbers the whole building 1..999 (got {rooms} rooms)")
     wings = min(wings, max(per[0] // 3, 0))
     rng = np.random.default_rng(seed)
     n_elev = 0 if floors == 1 else (1 if per[0] <= 80 else 2)
-    sk = _build_skeleton(rng, per[0], wings, n_elev)
+    sk = _build_skeleton(rng, per[0], wings, n_elev, lobby=st.elevator == "lobby")
     levels = list(range(1, floors + 1))
     scheme = "letters" if (wings > 0 and rng.random() < 0.35) else "sequential"
     with_zone_words = bool(rng.random() < 0.5)
     corridor_pattern = [str(rng.choice(["ascending", "descending", "odd_even", "loop"])) for _ in sk.corridors]
+    # The style's own draws come from a second stream, so the classic buildings stay as they were.
+    srng = np.random.default_rng([seed, 17])
+    fmt = st.label_format
+    if fmt == "auto":
+        fmt = "letters" if scheme == "letters" else "plain"
+    else:
+        scheme = "sequential" if fmt in ("plain", "dotted", "rooms") else "letters"
+    for ci in range(len(corridor_pattern)):
+        pattern = st.wing_pattern if (ci > 0 and st.wing_pattern) else st.pattern
+        if pattern:
+            corridor_pattern[ci] = pattern
+    global_counter = 1
     zone_of = ["reception"] + [_ZONES[int(i)] for i in rng.integers(0, len(_ZONES), len(sk.corridors) - 1)]
     if len(sk.corridors) > 1 and "consultation" not in zone_of:
         zone_of[1] = "consultation"
@@ -380,11 +530,23 @@ def generate(seed: int, rooms: int = 40, floors: int = 1, wings: int | None = No
             if scheme == "letters":
                 counter = 1
             width = 2 if (scheme == "letters" and len(seq) < 99) or (scheme != "letters" and per[fi] < 99) else 3
+            previous: str | None = None
             for entry in seq:
+                sub = bool(entry) and previous is not None and st.suffix_rate > 0 and srng.random() < st.suffix_rate
                 for i in entry:
-                    prefix = chr(ord("A") + ci) if scheme == "letters" else ""
-                    numbers[i] = f"{prefix}{level}{counter:0{width}d}"
+                    if sub:
+                        numbers[i] = f"{previous}A"  # a sub-room of the room before it
+                    elif fmt == "rooms":
+                        numbers[i] = str(global_counter + 10)
+                    else:
+                        numbers[i] = _label_text(fmt, ci, level, counter, width)
+                if sub:
+                    previous = None
+                    continue
+                if entry:
+                    previous = numbers[entry[-1]]
                 counter += 1
+                global_counter += 1
         floor_rooms: list[Room] = []
         for i in sorted(numbers, key=lambda i: _split_key(numbers[i])):
             s = sk.slots[i]
@@ -398,6 +560,7 @@ def generate(seed: int, rooms: int = 40, floors: int = 1, wings: int | None = No
                     zone=zone,
                     kind=str(kinds[int(frng.integers(0, len(kinds)))]),
                     label_side="right" if frng.random() < 0.5 else "left",
+                    label=f"Room {numbers[i]}" if fmt == "rooms" else None,
                 )
             )
         ordered = [r.number for r in floor_rooms]
@@ -413,10 +576,14 @@ def generate(seed: int, rooms: int = 40, floors: int = 1, wings: int | None = No
             r.occupant = name
             staff[name] = r.number
             doctors.append(r.number)
-        signs = _make_signs(sk, level, floor_rooms, ordered, slot_of, with_zone_words)
+        signs = (
+            []
+            if st.signs == "none"
+            else _make_signs(sk, level, floor_rooms, ordered, slot_of, with_zone_words, st.elevator_rows and floors > 1)
+        )
         taken = [(s.pos[0], s.pos[1]) for s in signs]
         posters = _make_posters(frng, sk, level, floor_rooms, taken)
-        npcs = _make_npcs(frng, sk, level, floor_rooms, doctors, doctor_rooms, taken)
+        npcs = _make_npcs(frng, sk, level, floor_rooms, doctors, doctor_rooms, taken, st.knows_fraction)
         corridors = [Corridor(id=f"F{level}_{n}", rect=_r3(r)) for n, r in zip(sk.names, sk.corridors, strict=True)]
         plan_floors.append(
             Floor(level=level, corridors=corridors, rooms=floor_rooms, signs=signs, posters=posters, npcs=npcs)
@@ -427,11 +594,20 @@ def generate(seed: int, rooms: int = 40, floors: int = 1, wings: int | None = No
     ]
     spine = sk.corridors[0]
     start_x = round(float(rng.uniform(1.0, min(spine[2] - 1.0, 12.0))), 2)
+    start_floor = next(f for f in plan_floors if f.level == levels[0])
+    start_x = _start_clear_of_people(start_x, CORRIDOR_WIDTH / 2, start_floor.npcs, spine)
+    # Never start inside a person: step along the spine until 0.7 m clear of everyone on the floor.
+    people = [n.pos for n in plan_floors[0].npcs]
+    for dx in [0.0] + [k * sgn * 0.25 for k in range(1, 40) for sgn in (1, -1)]:
+        x = round(start_x + dx, 2)
+        if 1.0 <= x <= spine[2] - 1.0 and all(math.hypot(x - px, CORRIDOR_WIDTH / 2 - py) >= 0.7 for px, py in people):
+            start_x = x
+            break
     plan = FloorPlan(
-        name=f"gen_s{seed}_r{rooms}_f{floors}_w{wings}",
+        name=f"gen_s{seed}_r{rooms}_f{floors}_w{wings}" + (f"_{style}" if style != "classic" else ""),
         description=(
             f"Generated by reasonnav.sim.generator (seed {seed}, {rooms} rooms, {floors} floors, {wings} wings, "
-            f"{scheme} numbering)."
+            f"{scheme} numbering" + (f", style {style}, {fmt} labels)." if style != "classic" else ").")
         ),
         floors=plan_floors,
         elevators=elevators,
@@ -444,10 +620,32 @@ def generate(seed: int, rooms: int = 40, floors: int = 1, wings: int | None = No
         raise RuntimeError(f"generator produced an invalid plan: {exc}") from exc
 
 
+def _start_clear_of_people(x: float, y: float, npcs: Sequence[Npc], spine: Rect, clearance: float = 1.0) -> float:
+    """The start x nearest ``x`` along the spine that is ``clearance`` metres from every person on the floor.
+
+    The robot must not start inside an NPC (``world generate --seed 3 --rooms 40`` once did, 4 cm off).
+    """
+    lo, hi = spine[0] + 1.0, spine[2] - 1.0
+    for k in range(0, 2 * int((hi - lo) / 0.25) + 2):
+        cand = round(x + (k + 1) // 2 * 0.25 * (1 if k % 2 else -1), 2)
+        if lo <= cand <= hi and all(math.dist(n.pos, (cand, y)) >= clearance for n in npcs):
+            return cand
+    return x
+
+
 def _make_signs(
-    sk: _Skeleton, level: int, floor_rooms: list[Room], ordered: list[str], slot_of: dict[str, _Slot], zone_words: bool
+    sk: _Skeleton,
+    level: int,
+    floor_rooms: list[Room],
+    ordered: list[str],
+    slot_of: dict[str, _Slot],
+    zone_words: bool,
+    elevator_rows: bool = False,
 ) -> list[Sign]:
-    """One sign per junction (or one on the spine when there are no wings), rows by direction."""
+    """One sign per junction (or one on the spine when there are no wings), rows by direction.
+
+    With ``elevator_rows`` every sign also has an ``Elevator`` row pointing to the nearest elevator.
+    """
     zone_by_number = {r.number: r.zone for r in floor_rooms}
     specs = list(sk.signs)
     if not specs:
@@ -482,6 +680,13 @@ def _make_signs(
                     if len(zones) == 1:
                         text += " " + zones.pop().capitalize()
                 rows.append(SignRow(arrow=arrow, text=text))
+        if elevator_rows and sk.elevator_anchor:
+            ci_e, ax = sk.elevator_anchor[0]
+            if wing >= 0 and ci_e == wing:
+                direction = 90.0 if sk.wings[wing][1] > 0 else -90.0  # type: ignore[index]
+            else:
+                direction = 180.0 if ax < jx else 0.0
+            rows.append(SignRow(arrow=_arrow_for(facing, direction), text="Elevator"))
         out.append(Sign(id=f"F{level}_S{k + 1}", pos=(round(x, 3), round(y, 3)), facing=facing, rows=rows))
     return out
 
@@ -554,7 +759,9 @@ def _make_npcs(
     doctors: list[str],
     doctor_rooms: list[Room],
     taken: list[tuple[float, float]],
+    knows_fraction: float = 0.6,
 ) -> list[Npc]:
+    """People on a floor: its doctors, nurses who know ``knows_fraction`` of its rooms, patients."""
     want = int(np.clip(len(floor_rooms) // 4, 2, 12))
     numbers = [r.number for r in floor_rooms]
     public = [r.number for r in floor_rooms if r.zone in ("waiting", "public service", "reception")]
@@ -579,13 +786,14 @@ def _make_npcs(
             role, name = "nurse", f"Nurse {_SURNAMES[int(rng.integers(0, len(_SURNAMES)))]}"
             many = [
                 numbers[int(j)]
-                for j in sorted(rng.choice(len(numbers), max(1, int(0.6 * len(numbers))), replace=False))
+                for j in sorted(rng.choice(len(numbers), max(1, int(knows_fraction * len(numbers))), replace=False))
             ]
             knows = list(dict.fromkeys(doctors + many))
         else:
             role, name = "patient", _FIRST[int(rng.integers(0, len(_FIRST)))]
             pool = public or numbers
-            knows = [pool[int(j)] for j in sorted(rng.choice(len(pool), min(len(pool), 4), replace=False))]
+            n_known = min(len(pool), 4 if knows_fraction >= 0.6 else 2)  # partial knowledge: fewer rooms
+            knows = [pool[int(j)] for j in sorted(rng.choice(len(pool), n_known, replace=False))]
         placed.append(p)
         out.append(
             Npc(
@@ -704,6 +912,18 @@ def _floor_sign_problems(
             if row.arrow not in cands:
                 problems.append(f"{sign.id} row {row.text!r}: arrow {row.arrow} points into a wall")
                 continue
+            if row.text.strip().lower() in ("elevator", "elevators", "lift", "lifts"):
+                # An elevator row is right when its arrow starts the shortest route to an elevator.
+                if not elevator_cells:
+                    problems.append(f"{sign.id} row {row.text!r}: no elevator on this floor")
+                    continue
+                ok = False
+                for t in elevator_cells:
+                    d = {a: float(dist[k, t]) for k, a in enumerate(names)}
+                    ok = ok or d[row.arrow] <= min(d.values()) + slack
+                if not ok:
+                    problems.append(f"{sign.id} row {row.text!r}: the arrow {row.arrow} leads to no elevator first")
+                continue
             for num in rooms_in_text(row.text, all_numbers):
                 f2, room = plan.room(num)
                 if f2.level == floor.level:
@@ -747,6 +967,12 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="wings off the spine corridor per floor (0 = one corridor; default: from --rooms)",
     )
+    p.add_argument(
+        "--style",
+        default="classic",
+        choices=list(STYLES),
+        help="building style: label format, numbering, signs, elevator place (default classic)",
+    )
     p.add_argument("--out", type=Path, required=True, help="output file, .yaml/.yml or .json")
     return p
 
@@ -758,7 +984,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: --out must end in .yaml, .yml or .json (got {args.out})", file=sys.stderr)
         return 2
     try:
-        plan = generate(args.seed, rooms=args.rooms, floors=args.floors, wings=args.wings)
+        plan = generate(args.seed, rooms=args.rooms, floors=args.floors, wings=args.wings, style=args.style)
     except ValueError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

@@ -1,0 +1,61 @@
+# Building styles the reasoner was not tuned on (reasonnav.sim.generator STYLES): label formats
+# (B214, B-214, 2-114, 3.027, 3027A, Room 12), descending / odd-even / U-loop numbering, no signs,
+# an elevator in a lobby at the end of a wing, people who know little; sizes small (16 rooms),
+# about 80 m (40 rooms), 200+ rooms and 3 floors (goal on another floor).
+#
+# FIXED SPLIT (docs/benchmark.md): tasks d01-d24 use generator seeds 1001-1024 and are the
+# development set (look at these episodes when changing the reasoner); tasks r01-r24 use seeds
+# 2001-2024, the same styles and sizes, and are the held-out report set: no rule is tuned on them,
+# report their figures. Do not move a task between the ranges.
+name: styles
+tasks:
+  # development split, seeds 1001-1024
+  - {id: d01, world: "generate:seed=1001,rooms=16,floors=1,style=letters", goal: "auto-far"}  # letters, small
+  - {id: d02, world: "generate:seed=1002,rooms=40,floors=1,style=letters", goal: "auto-far"}  # letters, 80m
+  - {id: d03, world: "generate:seed=1003,rooms=40,floors=1,style=dashed", goal: "auto-far"}  # dashed, 80m
+  - {id: d04, world: "generate:seed=1004,rooms=60,floors=3,wings=1,style=dashed", goal: "auto-other-floor"}  # dashed, 3floors
+  - {id: d05, world: "generate:seed=1005,rooms=16,floors=1,style=blocks", goal: "auto-far"}  # blocks, small
+  - {id: d06, world: "generate:seed=1006,rooms=210,floors=1,style=blocks", goal: "auto-far"}  # blocks, 200
+  - {id: d07, world: "generate:seed=1007,rooms=40,floors=1,style=dotted", goal: "auto-far"}  # dotted, 80m
+  - {id: d08, world: "generate:seed=1008,rooms=60,floors=3,wings=1,style=dotted", goal: "auto-other-floor"}  # dotted, 3floors
+  - {id: d09, world: "generate:seed=1009,rooms=16,floors=1,style=suffix", goal: "auto-far"}  # suffix, small
+  - {id: d10, world: "generate:seed=1010,rooms=40,floors=1,style=suffix", goal: "auto-far"}  # suffix, 80m
+  - {id: d11, world: "generate:seed=1011,rooms=16,floors=1,style=rooms", goal: "auto-far"}  # rooms, small
+  - {id: d12, world: "generate:seed=1012,rooms=40,floors=1,style=rooms", goal: "auto-far"}  # rooms, 80m
+  - {id: d13, world: "generate:seed=1013,rooms=40,floors=1,style=descending", goal: "auto-far"}  # descending, 80m
+  - {id: d14, world: "generate:seed=1014,rooms=210,floors=1,style=descending", goal: "auto-far"}  # descending, 200
+  - {id: d15, world: "generate:seed=1015,rooms=16,floors=1,style=oddeven", goal: "auto-far"}  # oddeven, small
+  - {id: d16, world: "generate:seed=1016,rooms=40,floors=1,style=oddeven", goal: "auto-far"}  # oddeven, 80m
+  - {id: d17, world: "generate:seed=1017,rooms=40,floors=1,style=uwings", goal: "auto-far"}  # uwings, 80m
+  - {id: d18, world: "generate:seed=1018,rooms=210,floors=1,style=uwings", goal: "auto-far"}  # uwings, 200
+  - {id: d19, world: "generate:seed=1019,rooms=16,floors=1,style=nosigns", goal: "auto-far"}  # nosigns, small
+  - {id: d20, world: "generate:seed=1020,rooms=40,floors=1,style=nosigns", goal: "auto-far"}  # nosigns, 80m
+  - {id: d21, world: "generate:seed=1021,rooms=60,floors=3,wings=1,style=lobby", goal: "auto-other-floor"}  # lobby, 3floors
+  - {id: d22, world: "generate:seed=1022,rooms=120,floors=3,style=lobby", goal: "auto-other-floor"}  # lobby, 3floors-big
+  - {id: d23, world: "generate:seed=1023,rooms=40,floors=1,style=partial", goal: "auto-far"}  # partial, 80m
+  - {id: d24, world: "generate:seed=1024,rooms=60,floors=3,wings=1,style=partial", goal: "auto-other-floor"}  # partial, 3floors
+  # report split, seeds 2001-2024
+  - {id: r01, world: "generate:seed=2001,rooms=16,floors=1,style=letters", goal: "auto-far"}  # letters, small
+  - {id: r02, world: "generate:seed=2002,rooms=40,floors=1,style=letters", goal: "auto-far"}  # letters, 80m
+  - {id: r03, world: "generate:seed=2003,rooms=40,floors=1,style=dashed", goal: "auto-far"}  # dashed, 80m
+  - {id: r04, world: "generate:seed=2004,rooms=60,floors=3,wings=1,style=dashed", goal: "auto-other-floor"}  # dashed, 3floors
+  - {id: r05, world: "generate:seed=2005,rooms=16,floors=1,style=blocks", goal: "auto-far"}  # blocks, small
+  - {id: r06, world: "generate:seed=2006,rooms=210,floors=1,style=blocks", goal: "auto-far"}  # blocks, 200
+  - {id: r07, world: "generate:seed=2007,rooms=40,floors=1,style=dotted", goal: "auto-far"}  # dotted, 80m
+  - {id: r08, world: "generate:seed=2008,rooms=60,floors=3,wings=1,style=dotted", goal: "auto-other-floor"}  # dotted, 3floors
+  - {id: r09, world: "generate:seed=2009,rooms=16,floors=1,style=suffix", goal: "auto-far"}  # suffix, small
+  - {id: r10, world: "generate:seed=2010,rooms=40,floors=1,style=suffix", goal: "auto-far"}  # suffix, 80m
+  - {id: r11, world: "generate:seed=2011,rooms=16,floors=1,style=rooms", goal: "auto-far"}  # rooms, small
+  - {id: r12, world: "generate:seed=2012,rooms=40,floors=1,style=rooms", goal: "auto-far"}  # rooms, 80m
+  - {id: r13, world: "generate:seed=2013,rooms=40,floors=1,style=descending", goal: "auto-far"}  # descending, 80m
+  - {id: r14, world: "generate:seed=2014,rooms=210,floors=1,style=descending", goal: "auto-far"}  # descending, 200
+  - {id: r15, world: "generate:seed=2015,rooms=16,floors=1,style=oddeven", goal: "auto-far"}  # oddeven, small
+  - {id: r16, world: "generate:seed=2016,rooms=40,floors=1,style=oddeven", goal: "auto-far"}  # oddeven, 80m
+  - {id: r17, world: "generate:seed=2017,rooms=40,floors=1,style=uwings", goal: "auto-far"}  # uwings, 80m
+  - {id: r18, world: "generate:seed=2018,rooms=210,floors=1,style=uwings", goal: "auto-far"}  # uwings, 200
+  - {id: r19, world: "generate:seed=2019,rooms=16,floors=1,style=nosigns", goal: "auto-far"}  # nosigns, small
+  - {id: r20, world: "generate:seed=2020,rooms=40,floors=1,style=nosigns", goal: "auto-far"}  # nosigns, 80m
+  - {id: r21, world: "generate:seed=2021,rooms=60,floors=3,wings=1,style=lobby", goal: "auto-other-floor"}  # lobby, 3floors
+  - {id: r22, world: "generate:seed=2022,rooms=120,floors=3,style=lobby", goal: "auto-other-floor"}  # lobby, 3floors-big
+  - {id: r23, world: "generate:seed=2023,rooms=40,floors=1,style=partial", goal: "auto-far"}  # partial, 80m
+  - {id: r24, world: "generate:seed=2024,rooms=60,floors=3,wings=1,style=partial", goal: "auto-other-floor"}  # partial, 3floors
