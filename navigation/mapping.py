@@ -6,16 +6,25 @@ from the scan pose; cells along the ray get ``l_free``, the cell of the return g
 cell at most once per scan (an occupied observation wins over a free one in the same scan), and
 log-odds are clamped. Rays with no return (inf, or beyond ``range_max``) clear free space up to
 ``min(range_max, max_range)``.
+
+The pipeline is incremental: a scan touches only the cells of its window, and only those cells get
+their probability (the published int8 value) recomputed. Every change of a published value is
+recorded in the mapper's :class:`MapHistory` as a box of cells (and every growth of the grid as a
+shift), and :meth:`OccupancyMapper.grid` returns a :class:`MapGrid` that names its revision, so
+the inflation layer and frontier extraction can update their own results in the changed boxes
+only instead of redoing the whole map (see ``navigation/costmap.py``, ``perception/frontiers.py``).
 """
 
 from __future__ import annotations
 
 import math
+import threading
+from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
 
-from reasonnav.types import LaserScan, OccupancyGrid
+from reasonnav.types import LaserScan, OccupancyGrid, Pose2D
 
 
 class MappingError(ValueError):
@@ -48,6 +57,150 @@ class MappingConfig:
     hit_depth: float = 0.25
     grow_margin: float = 5.0
 
+#: A box of cells ``(r0, r1, c0, c1)``, half-open, in the grid's (row, col) coordinates.
+Box = tuple[int, int, int, int]
+
+
+class MapHistory:
+    """What changed between revisions of one mapper's grid (since its last reset).
+
+    Each revision is one event: ``("box", (r0, r1, c0, c1))``, cells whose published value may have
+    changed, or ``("shift", (dr, dc, rows, cols))``, the grid grew to ``rows`` x ``cols`` with the old
+    cells moved by ``(dr, dc)``. Only the last ``limit`` events are kept; older revisions cannot be
+    replayed (consumers then recompute everything).
+
+    Args:
+        limit: events kept.
+    """
+
+    def __init__(self, limit: int = 4096) -> None:
+        self.revision = 0
+        self._events: deque[tuple[int, str, tuple[int, int, int, int]]] = deque(maxlen=limit)
+        self._lock = threading.Lock()
+
+    def record(self, kind: str, payload: tuple[int, int, int, int]) -> int:
+        """Append an event; returns the new revision."""
+        with self._lock:
+            self.revision += 1
+            self._events.append((self.revision, kind, payload))
+            return self.revision
+
+    def since(self, revision: int, until: int) -> list[tuple[str, tuple[int, int, int, int]]] | None:
+        """Events after ``revision`` up to and including ``until``, oldest first.
+
+        Returns:
+            The events, or None when some of them are no longer kept (or ``until < revision``).
+        """
+        if until < revision:
+            return None
+        if until == revision:
+            return []
+        with self._lock:
+            if not self._events or self._events[0][0] > revision + 1:
+                return None
+            return [(kind, payload) for rev, kind, payload in self._events if revision < rev <= until]
+
+
+class MapGrid(OccupancyGrid):
+    """An occupancy grid published by an :class:`OccupancyMapper`, with its place in the history.
+
+    ``history`` and ``revision`` are plain attributes, not dataclass fields, so a grid rebuilt with
+    ``dataclasses.replace`` (whose data may differ) is an ordinary grid without them. The data
+    array is read-only: consumers cache results per revision.
+    """
+
+    history: MapHistory | None = None
+    revision: int = -1
+
+
+def occupancy_values(logodds: np.ndarray) -> np.ndarray:
+    """Published cell values of log-odds: ``round(100 * P(occupied))`` as int8 (0..100).
+
+    The same expression is used on a scan's touched cells and on a whole map, so the two agree
+    bit for bit.
+    """
+    prob = 1.0 / (1.0 + np.exp(-logodds))
+    return np.rint(prob * 100.0).astype(np.int8)
+
+
+@dataclass
+class ScanWindow:
+    """One scan rasterised into a square window of the grid's cells.
+
+    Attributes:
+        r0: grid row of the window's row 0 (may be negative or beyond the grid).
+        c0: grid column of the window's column 0.
+        free: window-sized bool mask of cells a ray passed through (hit cells excluded).
+        hit: window-sized bool mask of cells holding a return.
+    """
+
+    r0: int
+    c0: int
+    free: np.ndarray
+    hit: np.ndarray
+
+
+def rasterize_scan(
+    scan: LaserScan, pose: Pose2D, origin: tuple[float, float], config: MappingConfig
+) -> ScanWindow | None:
+    """Cells a scan taken at ``pose`` observes, in a window around the pose (no grid needed).
+
+    Args:
+        scan: the lidar scan; angles relative to the robot heading, ranges in metres.
+        pose: map-frame pose of the lidar (``scan.pose`` normally; a SLAM estimate otherwise).
+        origin: map-frame (x, y) of the grid's cell (0, 0) corner, metres.
+        config: mapping settings (resolution, range limit, sampling).
+
+    Returns:
+        The window, or None for a scan without rays.
+
+    Raises:
+        MappingError: on a malformed scan.
+    """
+    cfg = config
+    res = cfg.resolution
+    ranges = np.asarray(scan.ranges, dtype=np.float64).reshape(-1)
+    if ranges.size == 0:
+        return None
+    if scan.range_max <= 0 or not math.isfinite(scan.angle_increment):
+        raise MappingError(f"scan needs range_max > 0 and a finite angle_increment, got {scan.range_max}")
+    reach = min(scan.range_max, cfg.max_range)
+    ranges = np.where(np.isnan(ranges), np.inf, ranges)
+    hit = np.isfinite(ranges) & (ranges < reach) & (ranges >= 0)
+    length = np.where(hit, ranges, reach)
+
+    px, py, yaw = pose.x, pose.y, pose.yaw
+    ang = yaw + scan.angle_min + scan.angle_increment * np.arange(ranges.size)
+    cos, sin = np.cos(ang), np.sin(ang)
+    ox, oy = origin
+
+    # A local window covering the whole scan reach, in cell units.
+    wr0 = int(math.floor((py - oy) / res - reach / res)) - 2
+    wc0 = int(math.floor((px - ox) / res - reach / res)) - 2
+    wn = int(math.ceil(2.0 * reach / res)) + 5
+    lx = np.float32((px - ox) / res - wc0)
+    ly = np.float32((py - oy) / res - wr0)
+
+    # Free samples: t in [0, length) at sub-cell spacing along every ray (cell units).
+    dt = cfg.step
+    n_steps = int(math.ceil(float(length.max()) / res / dt)) + 1
+    t = np.arange(n_steps, dtype=np.float32) * np.float32(dt)
+    cos32, sin32 = cos.astype(np.float32), sin.astype(np.float32)
+    fx = (lx + np.outer(cos32, t)).astype(np.int32)  # window coords are >= 0, so int() is floor
+    fy = (ly + np.outer(sin32, t)).astype(np.int32)
+    mask = t[None, :] < (length / res - 0.5 * dt).astype(np.float32)[:, None]
+    free_m = np.zeros((wn, wn), dtype=bool)
+    free_m.reshape(-1)[(fy * wn + fx)[mask]] = True
+
+    # Hit cells: a little past the return point, inside the surface.
+    hl = (length[hit] / res + cfg.hit_depth).astype(np.float32)
+    hx = (lx + hl * cos32[hit]).astype(np.int32)
+    hy = (ly + hl * sin32[hit]).astype(np.int32)
+    hit_m = np.zeros((wn, wn), dtype=bool)
+    hit_m[hy, hx] = True
+    free_m &= ~hit_m
+    return ScanWindow(r0=wr0, c0=wc0, free=free_m, hit=hit_m)
+
 
 class OccupancyMapper:
     """Builds an occupancy grid from successive laser scans.
@@ -76,18 +229,20 @@ class OccupancyMapper:
 
     # -- state ----------------------------------------------------------------------------
     def reset(self) -> None:
-        """Forget everything (a new floor, or a map reset)."""
+        """Forget everything (a new floor, or a map reset); the history starts afresh."""
         res = self.config.resolution
         if self._bounds is None:
             self._origin = (0.0, 0.0)
-            self._logodds = np.zeros((0, 0), dtype=np.float32)
-            self._seen = np.zeros((0, 0), dtype=bool)
+            shape = (0, 0)
         else:
             x0, y0, x1, y1 = self._bounds
             self._origin = (x0, y0)
             shape = (int(math.ceil((y1 - y0) / res)), int(math.ceil((x1 - x0) / res)))
-            self._logodds = np.zeros(shape, dtype=np.float32)
-            self._seen = np.zeros(shape, dtype=bool)
+        self._logodds = np.zeros(shape, dtype=np.float32)
+        # The published values, kept up to date scan by scan: -1 never observed, else 0..100.
+        self._data = np.full(shape, -1, dtype=np.int8)
+        self._history = MapHistory()
+        self._published: MapGrid | None = None
 
     @property
     def origin(self) -> tuple[float, float]:
@@ -99,76 +254,79 @@ class OccupancyMapper:
         """(rows, cols) of the current grid."""
         return (int(self._logodds.shape[0]), int(self._logodds.shape[1]))
 
+    @property
+    def history(self) -> MapHistory:
+        """The change history of the current map (replaced on :meth:`reset`)."""
+        return self._history
+
+    @property
+    def logodds(self) -> np.ndarray:
+        """Read-only view of the log-odds grid (same indexing as the published data)."""
+        view = self._logodds.view()
+        view.flags.writeable = False
+        return view
+
     # -- integration ----------------------------------------------------------------------
-    def integrate(self, scan: LaserScan) -> None:
-        """Fuse one scan taken at ``scan.pose``.
+    def integrate(self, scan: LaserScan, pose: Pose2D | None = None) -> Box | None:
+        """Fuse one scan into the cells of its window.
 
         Args:
             scan: the lidar scan; angles relative to the robot heading, ranges in metres.
+            pose: map-frame pose the scan was taken at; ``scan.pose`` when None (a SLAM front end
+                passes its corrected estimate here).
+
+        Returns:
+            The box of cells whose published value changed (grid coordinates after any growth),
+            or None when none did.
 
         Raises:
             MappingError: on a malformed scan.
         """
         cfg = self.config
-        res = cfg.resolution
-        ranges = np.asarray(scan.ranges, dtype=np.float64).reshape(-1)
-        if ranges.size == 0:
-            return
-        if scan.range_max <= 0 or not math.isfinite(scan.angle_increment):
-            raise MappingError(f"scan needs range_max > 0 and a finite angle_increment, got {scan.range_max}")
+        pose = scan.pose if pose is None else pose
+        if np.asarray(scan.ranges).size == 0:
+            return None
         reach = min(scan.range_max, cfg.max_range)
-        ranges = np.where(np.isnan(ranges), np.inf, ranges)
-        hit = np.isfinite(ranges) & (ranges < reach) & (ranges >= 0)
-        length = np.where(hit, ranges, reach)
-
-        px, py, yaw = scan.pose.x, scan.pose.y, scan.pose.yaw
-        ang = yaw + scan.angle_min + scan.angle_increment * np.arange(ranges.size)
-        cos, sin = np.cos(ang), np.sin(ang)
-        if self._bounds is None:
-            self._ensure_covers(px - reach, py - reach, px + reach, py + reach)
-        ox, oy = self._origin
+        if self._bounds is None and scan.range_max > 0:
+            self._ensure_covers(pose.x - reach, pose.y - reach, pose.x + reach, pose.y + reach)
+        win = rasterize_scan(scan, pose, self._origin, cfg)
+        if win is None:
+            return None
         rows, cols = self.shape
-
-        # A local window covering the whole scan reach, in cell units; clipped to the grid at the end.
-        wr0 = int(math.floor((py - oy) / res - reach / res)) - 2
-        wc0 = int(math.floor((px - ox) / res - reach / res)) - 2
-        wn = int(math.ceil(2.0 * reach / res)) + 5
-        lx = np.float32((px - ox) / res - wc0)
-        ly = np.float32((py - oy) / res - wr0)
-
-        # Free samples: t in [0, length) at sub-cell spacing along every ray (cell units).
-        dt = cfg.step
-        n_steps = int(math.ceil(float(length.max()) / res / dt)) + 1
-        t = np.arange(n_steps, dtype=np.float32) * np.float32(dt)
-        cos32, sin32 = cos.astype(np.float32), sin.astype(np.float32)
-        fx = (lx + np.outer(cos32, t)).astype(np.int32)  # window coords are >= 0, so int() is floor
-        fy = (ly + np.outer(sin32, t)).astype(np.int32)
-        mask = t[None, :] < (length / res - 0.5 * dt).astype(np.float32)[:, None]
-        free_m = np.zeros((wn, wn), dtype=bool)
-        free_m.reshape(-1)[(fy * wn + fx)[mask]] = True
-
-        # Hit cells: a little past the return point, inside the surface.
-        hl = (length[hit] / res + cfg.hit_depth).astype(np.float32)
-        hx = (lx + hl * cos32[hit]).astype(np.int32)
-        hy = (ly + hl * sin32[hit]).astype(np.int32)
-        hit_m = np.zeros((wn, wn), dtype=bool)
-        hit_m[hy, hx] = True
-        free_m &= ~hit_m
-
+        wn = win.free.shape[0]
         # Clip the window to the grid.
-        r0, c0 = max(0, wr0), max(0, wc0)
-        r1, c1 = min(rows, wr0 + wn), min(cols, wc0 + wn)
+        r0, c0 = max(0, win.r0), max(0, win.c0)
+        r1, c1 = min(rows, win.r0 + wn), min(cols, win.c0 + wn)
         if r1 <= r0 or c1 <= c0:
-            return
-        win = (slice(r0, r1), slice(c0, c1))
-        local = (slice(r0 - wr0, r1 - wr0), slice(c0 - wc0, c1 - wc0))
-        free_m = free_m[local]
-        hit_m = hit_m[local]
-        lo = self._logodds[win]
+            return None
+        sl = (slice(r0, r1), slice(c0, c1))
+        local = (slice(r0 - win.r0, r1 - win.r0), slice(c0 - win.c0, c1 - win.c0))
+        free_m = win.free[local]
+        hit_m = win.hit[local]
+        lo = self._logodds[sl]
         lo[free_m] += np.float32(cfg.l_free)
         lo[hit_m] += np.float32(cfg.l_occ)
         np.clip(lo, cfg.clamp[0], cfg.clamp[1], out=lo)
-        self._seen[win] |= free_m | hit_m
+        # Probability conversion only on the cells this scan observed.
+        tr, tc = np.nonzero(free_m | hit_m)
+        if tr.size == 0:
+            return None
+        values = occupancy_values(lo[tr, tc])
+        changed = values != self._data[sl][tr, tc]
+        if not changed.any():
+            return None
+        tr, tc = tr[changed], tc[changed]
+        self._writable_data()[sl][tr, tc] = values[changed]
+        box = (r0 + int(tr.min()), r0 + int(tr.max()) + 1, c0 + int(tc.min()), c0 + int(tc.max()) + 1)
+        self._history.record("box", box)
+        return box
+
+    def _writable_data(self) -> np.ndarray:
+        """The data array, copied first if the last published grid shares it (copy on write)."""
+        if self._published is not None:
+            self._data = self._data.copy()
+            self._published = None
+        return self._data
 
     def _ensure_covers(self, x0: float, y0: float, x1: float, y1: float) -> None:
         """Grow the (unbounded) grid so it covers the rectangle, keeping cells aligned."""
@@ -193,38 +351,58 @@ class OccupancyMapper:
         ncols = int(math.ceil((nx1 - nox) / res - 1e-9))
         nrows = int(math.ceil((ny1 - noy) / res - 1e-9))
         lo = np.zeros((nrows, ncols), dtype=np.float32)
-        seen = np.zeros((nrows, ncols), dtype=bool)
+        data = np.full((nrows, ncols), -1, dtype=np.int8)
+        dr = dc = 0
         if cur is not None:
             dr = int(round((oy - noy) / res))
             dc = int(round((ox - nox) / res))
             lo[dr : dr + rows, dc : dc + cols] = self._logodds
-            seen[dr : dr + rows, dc : dc + cols] = self._seen
-        self._logodds, self._seen, self._origin = lo, seen, (nox, noy)
+            data[dr : dr + rows, dc : dc + cols] = self._data
+        self._logodds, self._data, self._origin = lo, data, (nox, noy)
+        self._published = None  # the new array is not shared
+        # The new cells are unknown; consumers recompute around them (their old border cells too).
+        self._history.record("shift", (dr, dc, nrows, ncols))
+        for box in _new_strips(dr, dc, rows, cols, nrows, ncols):
+            self._history.record("box", box)
 
     # -- output ---------------------------------------------------------------------------
-    def grid(self, stamp: float = 0.0) -> OccupancyGrid:
-        """The map as an occupancy grid.
+    def grid(self, stamp: float = 0.0) -> MapGrid:
+        """The map as an occupancy grid (no computation: the values are kept up to date per scan).
 
         Args:
             stamp: robot-clock seconds to stamp it with.
 
         Returns:
-            int8 data: -1 never observed, else round(100 * P(occupied)).
+            A :class:`MapGrid` with read-only int8 data: -1 never observed, else
+            round(100 * P(occupied)); it shares memory with the mapper until the next change.
         """
-        if self._logodds.size == 0:
+        if self._data.size == 0:
             data = np.full((1, 1), -1, dtype=np.int8)
-            return OccupancyGrid(data=data, resolution=self.config.resolution, origin=self._origin, stamp=stamp)
-        prob = 1.0 / (1.0 + np.exp(-self._logodds))
-        data = np.rint(prob * 100.0).astype(np.int8)
-        data[~self._seen] = -1
-        return OccupancyGrid(data=data, resolution=self.config.resolution, origin=self._origin, stamp=stamp)
+            data.flags.writeable = False
+            return MapGrid(data=data, resolution=self.config.resolution, origin=self._origin, stamp=stamp)
+        view = self._data.view()
+        view.flags.writeable = False
+        grid = MapGrid(data=view, resolution=self.config.resolution, origin=self._origin, stamp=stamp)
+        grid.history = self._history
+        grid.revision = self._history.revision
+        self._published = grid
+        return grid
 
     def explored_area(self) -> float:
         """Square metres of known-free space."""
         # Same rule as grid(): rounded percentage below FREE_THRESHOLD.
-        free = self._seen & (self._logodds < _logit((OccupancyGrid.FREE_THRESHOLD - 0.5) / 100.0))
+        free = (self._data >= 0) & (self._data < OccupancyGrid.FREE_THRESHOLD)
         return float(free.sum()) * self.config.resolution**2
 
 
-def _logit(p: float) -> float:
-    return math.log(p / (1.0 - p))
+def _new_strips(dr: int, dc: int, rows: int, cols: int, nrows: int, ncols: int) -> list[Box]:
+    """Boxes covering the cells of a grown grid that lie outside the old one."""
+    if rows == 0 or cols == 0:
+        return [(0, nrows, 0, ncols)]
+    strips = [
+        (0, dr, 0, ncols),
+        (dr + rows, nrows, 0, ncols),
+        (dr, dr + rows, 0, dc),
+        (dr, dr + rows, dc + cols, ncols),
+    ]
+    return [b for b in strips if b[1] > b[0] and b[3] > b[2]]
