@@ -48,6 +48,8 @@ from reasonnav.perception.landmarks import (
     cardinal_to_yaw,
 )
 from reasonnav.types import OccupancyGrid, Pose2D, wrap_angle
+from reasonnav.vlm.cues.floor import elevator_sign
+from reasonnav.vlm.cues.series import series_evidence
 
 
 class ReasonerError(ValueError):
@@ -427,8 +429,26 @@ class SymbolicReasoner:
                     f"landmark {i} is the nearest unvisited elevator. Chosen landmark: [{i}]",
                     "elevator",
                 )
+            # 1b. No elevator seen yet (floor cue): the doors here cannot be the goal; find one.
+            # (A snapshot's floor 0 is its default: the robot's floor was not given.)
+            if snapshot.floor != 0:
+                decision = self._find_elevator(name, target_floor, snapshot.floor, lms, unvisited, robot, dist)
+                if decision is not None:
+                    return decision
+
+        # Prefix / wing cue: unread doors among read doors of another series cannot hold the goal.
+        wing = series_evidence(goal, lms)
+        kept = [i for i in base if i not in wing.ruled_out]
+        left_wing = bool(wing.ruled_out) and bool(kept) and len(kept) < len(base)
+        if left_wing:
+            base = kept
 
         reasons: list[str] = []
+        if left_wing:
+            reasons.append(
+                f"the doors read here are numbered {', '.join(wing.other_series)}, another series than {name}, "
+                f"so I leave the {len(wing.ruled_out)} unread door(s) among them"
+            )
         pool = base
         rule = "nearest"
         heading: _Heading | None = None
@@ -583,6 +603,64 @@ class SymbolicReasoner:
             tail = f"nothing points elsewhere, so landmark {i}, the {what}, is next"
         reasons.append(tail)
         return decide(i, rule)
+
+    def _find_elevator(
+        self,
+        name: str,
+        target_floor: int,
+        floor: int,
+        lms: list[Landmark],
+        unvisited: list[int],
+        robot: Pose2D,
+        dist,
+    ) -> Decision | None:
+        """The next step towards an elevator not seen yet: a sign's elevator row, a sign, a person, a frontier."""
+        head = f"I am looking for {name} on floor {target_floor} but I am on floor {floor} and have seen no elevator"
+        hit = elevator_sign(lms)
+        if hit is not None:
+            sign_i, cardinal = hit
+            heading = _Heading(lms[sign_i].xy, cardinal_to_yaw(cardinal), "sign", None, f"sign {sign_i}")
+            rp = heading.progress((robot.x, robot.y))
+            ahead = [
+                i
+                for i in unvisited
+                if lms[i].category in (FRONTIER, SIGN, DOOR)
+                and heading.progress(lms[i].xy) >= max(rp - 2.0, 0.3)
+                and heading.lateral(lms[i].xy) <= self.corridor_band
+            ]
+            if ahead:
+                within = [i for i in ahead if robot.distance_to(lms[i].xy) <= self.max_step]
+                if within:
+                    i = max(within, key=lambda j: (heading.progress(lms[j].xy) - 0.5 * heading.lateral(lms[j].xy), -j))
+                else:
+                    i = min(ahead, key=lambda j: (heading.progress(lms[j].xy), j))
+                return Decision(
+                    i,
+                    f"{head}; sign {sign_i} points to the elevator to the {cardinal}; landmark {i}, a "
+                    f"{lms[i].category}, is the furthest step that way. Chosen landmark: [{i}]",
+                    "elevator_sign",
+                )
+        signs = [i for i in unvisited if lms[i].category == SIGN and robot.distance_to(lms[i].xy) <= self.sign_radius]
+        if signs:
+            i = min(signs, key=lambda j: (dist(lms[j].xy), j))
+            return Decision(
+                i, f"{head}; landmark {i} is an unread sign nearby that may point to one. Chosen landmark: [{i}]",
+                "read_sign",
+            )
+        people = [i for i in unvisited if lms[i].category == PERSON and robot.distance_to(lms[i].xy) <= self.ask_radius]
+        if people:
+            i = min(people, key=lambda j: (dist(lms[j].xy), j))
+            return Decision(i, f"{head}; landmark {i} is a person nearby, so I ask. Chosen landmark: [{i}]", "ask")
+        frontiers = [i for i in unvisited if lms[i].category == FRONTIER]
+        if frontiers:
+            i = min(frontiers, key=lambda j: (dist(lms[j].xy), j))
+            return Decision(
+                i,
+                f"{head}; the doors on this floor cannot be the goal, so I explore: landmark {i} is the nearest "
+                f"frontier. Chosen landmark: [{i}]",
+                "find_elevator",
+            )
+        return None
 
     def _checked(self, spot: tuple[float, float], robot: Pose2D) -> bool:
         """Whether a predicted spot has been looked at: the robot is near it or the map knows it."""

@@ -1,0 +1,97 @@
+"""Cue models of the offline reasoner: prefix / wing (series) and floor (find the elevator)."""
+
+from __future__ import annotations
+
+import math
+
+from reasonnav.labels import parse_label
+from reasonnav.perception.landmarks import DOOR, ELEVATOR, FRONTIER, SIGN, Landmark, Snapshot, empty_directions
+from reasonnav.types import Pose2D
+from reasonnav.vlm.cues.floor import elevator_sign
+from reasonnav.vlm.cues.series import series_evidence
+from reasonnav.vlm.reasoner import SymbolicReasoner
+
+
+def door(i: int, x: float, y: float, label: str | None = None, normal: float = -math.pi / 2) -> Landmark:
+    info = {"label": label} if label is not None else {}
+    return Landmark(f"door_{i}", DOOR, (x, y, 0.0), normal=normal, visited=label is not None, info=info)
+
+
+def wing_a_corridor() -> list[Landmark]:
+    """A corridor along x whose read doors are all wing A's; unread doors beside them; a far frontier."""
+    return [
+        door(0, 2.0, 2.4, "A101"),
+        door(1, 5.0, 2.4, "A102"),
+        door(2, 8.0, 2.4),
+        door(3, 11.0, 2.4),
+        Landmark("frontier_f", FRONTIER, (-6.0, 1.2, 0.0)),
+        door(5, 4.0, 0.0, normal=math.pi / 2),  # the opposite wall: the same corridor
+    ]
+
+
+def test_series_rules_out_doors_among_another_wing():
+    lms = wing_a_corridor()
+    ev = series_evidence(parse_label("B214"), lms)
+    assert ev.ruled_out == {2, 3, 5}
+    assert ev.other_series == ["A101", "A102"]
+    # The goal's own series, or a goal in no series at all read here: no evidence.
+    assert series_evidence(parse_label("A110"), lms).ruled_out == set()
+    assert series_evidence(None, lms).ruled_out == set()
+
+
+def test_series_keeps_doors_round_a_corner_and_near_the_goals_series():
+    lms = wing_a_corridor() + [door(6, 12.0, 5.0, normal=0.0), door(7, 10.0, 4.0, "B201", normal=0.0)]
+    ev = series_evidence(parse_label("B214"), lms)
+    # Door 6 faces another corridor; doors 2 and 3 are nearer the read B door than any A door:
+    # only the door across from A101 / A102 stays ruled out.
+    assert ev.ruled_out == {5}
+
+
+def test_reasoner_leaves_the_wing_instead_of_reading_its_doors():
+    lms = wing_a_corridor()
+    d = SymbolicReasoner().choose("Room B214", Snapshot(lms, robot=Pose2D(6.0, 1.2), floor=2))
+    assert lms[d.index].category == FRONTIER, d.reasoning
+    assert "another series" in d.reasoning
+    # The same corridor with a goal of its own series: the unread door nearby is read.
+    d = SymbolicReasoner().choose("Room A103", Snapshot(lms, robot=Pose2D(6.0, 1.2), floor=1))
+    assert lms[d.index].category == DOOR
+
+
+def test_blocks_format_is_a_series_too():
+    lms = [door(0, 2.0, 2.4, "1-101"), door(1, 5.0, 2.4, "1-102"), door(2, 8.0, 2.4)]
+    assert series_evidence(parse_label("2-115"), lms).ruled_out == {2}
+
+
+def elevator_sign_lm(i: int, x: float, cardinal: str, visited: bool = True) -> Landmark:
+    directions = empty_directions()
+    directions[cardinal] = ["Elevator", "101-110"]
+    return Landmark(f"sign_{i}", SIGN, (x, 0.0, 1.6), visited=visited, info={"directions": directions})
+
+
+def test_elevator_sign_cue():
+    lms = [elevator_sign_lm(0, 0.0, "West"), elevator_sign_lm(1, 5.0, "East", visited=False)]
+    assert elevator_sign(lms) == (0, "West")
+    directions = empty_directions()
+    directions["North"] = ["Elevation 3027"]  # not a word for an elevator
+    assert elevator_sign([Landmark("s", SIGN, (0.0, 0.0, 1.6), visited=True, info={"directions": directions})]) is None
+
+
+def test_goal_on_another_floor_follows_the_elevator_row_not_the_doors():
+    lms = [
+        elevator_sign_lm(0, 0.0, "West"),
+        door(1, 2.0, 2.4),  # this floor's doors cannot be the goal
+        Landmark("frontier_w", FRONTIER, (-9.0, 1.2, 0.0)),
+        Landmark("frontier_e", FRONTIER, (9.0, 1.2, 0.0)),
+    ]
+    d = SymbolicReasoner().choose("Room 3027", Snapshot(lms, robot=Pose2D(1.0, 1.2), floor=1))
+    assert (lms[d.index].id, d.rule) == ("frontier_w", "elevator_sign"), d.reasoning
+
+
+def test_goal_on_another_floor_explores_instead_of_reading_doors():
+    lms = [door(1, 2.0, 2.4), Landmark("frontier_e", FRONTIER, (12.0, 1.2, 0.0))]
+    d = SymbolicReasoner().choose("Room B-219", Snapshot(lms, robot=Pose2D(1.0, 1.2), floor=1))
+    assert (lms[d.index].id, d.rule) == ("frontier_e", "find_elevator"), d.reasoning
+    # Once an elevator is in view it is taken.
+    lms.append(Landmark("elevator_0", ELEVATOR, (20.0, 0.0, 1.0)))
+    d = SymbolicReasoner().choose("Room B-219", Snapshot(lms, robot=Pose2D(1.0, 1.2), floor=1))
+    assert d.rule == "elevator"
