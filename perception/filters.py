@@ -259,18 +259,18 @@ def ransac_plane(
     if n_pts < 10:
         return None
     rng = np.random.default_rng(seed)
-    best_count, best = 0, None
-    for _ in range(iters):
-        a, b, c = points[rng.choice(n_pts, 3, replace=False)]
-        n = np.cross(b - a, c - a)
-        norm = np.linalg.norm(n)
-        if norm < 1e-9:
-            continue
-        n /= norm
-        inl = np.abs((points - a) @ n) < tol
-        cnt = int(inl.sum())
-        if cnt > best_count:
-            best_count, best = cnt, inl
+    # The same seeded hypotheses as one-at-a-time RANSAC, scored all at once: (points x hypotheses).
+    tri = np.array([rng.choice(n_pts, 3, replace=False) for _ in range(iters)])
+    a, b, c = points[tri[:, 0]], points[tri[:, 1]], points[tri[:, 2]]
+    normals = np.cross(b - a, c - a)
+    norms = np.linalg.norm(normals, axis=1)
+    good = norms >= 1e-9
+    normals[good] /= norms[good, None]
+    dist = np.abs(points @ normals.T - np.einsum("ij,ij->i", a, normals))
+    counts = np.where(good, (dist < tol).sum(axis=0), -1)
+    k = int(np.argmax(counts))  # the first best hypothesis, as the sequential loop keeps
+    best_count = int(counts[k])
+    best = dist[:, k] < tol if best_count > 0 else None
     if best is None or best_count < max(10, n_pts // 3):
         return None
     inliers = points[best]

@@ -16,6 +16,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy import ndimage
 
 from reasonnav.perception.detector import LABELS, Detection, check_frame
 from reasonnav.perception.filters import plane_normal, unproject_pixels
@@ -23,6 +24,10 @@ from reasonnav.types import CameraFrame
 
 #: World registry label of distractor plates.
 POSTER = "poster"
+
+#: (width, height) of the stream the pixel settings of :class:`SimDetectorConfig` are given for; the
+#: detector rescales them to the size of each frame (counts by area, lengths by width).
+REFERENCE_RESOLUTION: tuple[int, int] = (320, 240)
 
 #: World labels the simulator reports as themselves.
 TRUE_LABELS: frozenset[str] = frozenset(LABELS)
@@ -47,7 +52,8 @@ class SimDetectorConfig:
 
     Attributes:
         peak_confidence: score for a close, frontal, fully visible object, per label.
-        min_pixels: bodies with fewer visible pixels are not detected.
+        min_pixels: bodies with fewer visible pixels are not detected (pixel settings are given for
+            the 320x240 reference stream and scaled to each frame: counts by area, lengths by width).
         full_pixels: pixel count from which size no longer lowers the score.
         near_range: metres; no distance penalty up to here.
         max_range: metres; score reaches zero here (linear in between).
@@ -195,12 +201,29 @@ class SimDetector:
     def visibility(self, frame: CameraFrame, mask: np.ndarray, label: str) -> tuple[float, float, float, bool]:
         """Score factors for one body's visible pixels.
 
+        Args:
+            frame: the frame.
+            mask: HxW bool array of the body's pixels.
+            label: the label it is reported as.
+
         Returns:
             (distance factor, obliqueness factor, visibility factor, detectable). Detectable is
             False when the body has no valid depth or is seen edge-on.
         """
+        rows = np.nonzero(mask.any(axis=1))[0]
+        cols = np.nonzero(mask.any(axis=0))[0]
+        if len(rows) == 0:
+            return 0.0, 0.0, 0.0, False
+        box = (slice(int(rows[0]), int(rows[-1]) + 1), slice(int(cols[0]), int(cols[-1]) + 1))
+        return self._visibility(frame, mask[box], box, label)
+
+    def _visibility(self, frame: CameraFrame, local: np.ndarray, box: tuple[slice, slice],
+                    label: str) -> tuple[float, float, float, bool]:
+        """:meth:`visibility` on the body's bounding box: ``local`` is the mask inside ``box`` (row, col slices)."""
         cfg = self.config
-        vs, us = np.nonzero(mask)
+        vs, us = np.nonzero(local)
+        vs = vs + box[0].start
+        us = us + box[1].start
         d = frame.depth[vs, us]
         ok = np.isfinite(d) & (d > 0.05)
         if ok.sum() < 3:
@@ -220,37 +243,56 @@ class SimDetector:
                 if c < cfg.min_view_cos:
                     return f_d, 0.0, 0.0, False
                 f_o = cfg.oblique_floor + (1.0 - cfg.oblique_floor) * c
-        h, w = mask.shape
-        touches = bool(mask[0].any() or mask[-1].any() or mask[:, 0].any() or mask[:, -1].any())
-        f_v = (cfg.border_factor if touches else 1.0) * min(1.0, math.sqrt(len(d) / max(cfg.full_pixels, 1)))
+        h, w = frame.depth.shape
+        # The box's edges hold mask pixels, so the mask touches the image border iff its box does.
+        touches = box[0].start == 0 or box[0].stop == h or box[1].start == 0 or box[1].stop == w
+        full_pixels = cfg.full_pixels * self._area_scale(frame)
+        f_v = (cfg.border_factor if touches else 1.0) * min(1.0, math.sqrt(len(d) / max(full_pixels, 1)))
         return f_d, f_o, f_v, True
 
-    def _box(self, mask: np.ndarray) -> tuple[float, float, float, float]:
-        rows = np.nonzero(mask.any(axis=1))[0]
-        cols = np.nonzero(mask.any(axis=0))[0]
-        box = np.array([cols[0], rows[0], cols[-1] + 1, rows[-1] + 1], dtype=float)
+    @staticmethod
+    def _area_scale(frame: CameraFrame) -> float:
+        """Pixel-count thresholds are given for the 320x240 reference stream: scale by the frame's area."""
+        h, w = frame.depth.shape
+        return (w * h) / float(REFERENCE_RESOLUTION[0] * REFERENCE_RESOLUTION[1])
+
+    def _box(self, box: tuple[slice, slice], shape: tuple[int, int]) -> tuple[float, float, float, float]:
+        """The detection box (u0, v0, u1, v1) of a body's bounding slices, with the configured jitter."""
+        out = np.array([box[1].start, box[0].start, box[1].stop, box[0].stop], dtype=float)
         if self.config.box_jitter_px > 0:
-            box += self.rng.normal(0.0, self.config.box_jitter_px, 4)
-        h, w = mask.shape
-        box[[0, 2]] = np.clip(box[[0, 2]], 0, w)
-        box[[1, 3]] = np.clip(box[[1, 3]], 0, h)
-        box[2] = max(box[2], box[0] + 1.0)
-        box[3] = max(box[3], box[1] + 1.0)
-        return (float(box[0]), float(box[1]), float(box[2]), float(box[3]))
+            scale = shape[1] / float(REFERENCE_RESOLUTION[0])
+            out += self.rng.normal(0.0, self.config.box_jitter_px * scale, 4)
+        h, w = shape
+        out[[0, 2]] = np.clip(out[[0, 2]], 0, w)
+        out[[1, 3]] = np.clip(out[[1, 3]], 0, h)
+        out[2] = max(out[2], out[0] + 1.0)
+        out[3] = max(out[3], out[1] + 1.0)
+        return (float(out[0]), float(out[1]), float(out[2]), float(out[3]))
 
     # -- detection ----------------------------------------------------------------------------
     def detect(self, frame: CameraFrame) -> list[Detection]:
-        """Detections of every labelled body visible in the frame, with the error model applied."""
+        """Detections of every labelled body visible in the frame, with the error model applied.
+
+        Bodies are found with one pass over the segmentation (their bounding slices); each body's
+        pixels are then only looked at inside its own box.
+        """
         check_frame(frame, need_segmentation=True)
         cfg = self.config
         ids = decode_segmentation(frame.segmentation)
+        shape = ids.shape
         out: list[Detection] = []
-        present = [int(b) for b in np.unique(ids) if int(b) in self.world_labels]
+        area_scale = self._area_scale(frame)
+        min_pixels = cfg.min_pixels * area_scale
+        top = int(ids.max()) if ids.size else -1
+        slices = ndimage.find_objects(ids + 1, max_label=top + 1) if top >= 0 else []
+        # Ascending body ids (the order of the error model's random draws); slice i is body i.
+        present = [b for b, sl in enumerate(slices) if sl is not None and b in self.world_labels]
         for body in present:
+            box = slices[body]
             world_label = self.world_labels[body]
-            mask = ids == body
-            count = int(mask.sum())
-            if count < cfg.min_pixels:
+            local = ids[box] == body
+            count = int(local.sum())
+            if count < min_pixels:
                 continue
             if world_label == POSTER:
                 if self.rng.random() >= cfg.poster_false_positive_rate:
@@ -261,7 +303,7 @@ class SimDetector:
                 if cfg.drop_rate > 0 and self.rng.random() < cfg.drop_rate:
                     continue
                 label, factor = world_label, 1.0
-            f_d, f_o, f_v, ok = self.visibility(frame, mask, label)
+            f_d, f_o, f_v, ok = self._visibility(frame, local, box, label)
             if not ok:
                 continue
             conf = cfg.peak_confidence.get(label, 0.5) * factor * f_d * f_o * f_v
@@ -270,7 +312,9 @@ class SimDetector:
             conf = float(np.clip(conf, 0.0, 1.0))
             if conf <= 0.0:
                 continue
-            out.append(Detection(label=label, box=self._box(mask), confidence=conf, source_id=body, mask=mask))
+            mask = np.zeros(shape, dtype=bool)
+            mask[box] = local
+            out.append(Detection(label=label, box=self._box(box, shape), confidence=conf, source_id=body, mask=mask))
         out = merge_contained(out)
         out.extend(self._clutter(frame))
         return out
@@ -280,9 +324,11 @@ class SimDetector:
         if cfg.clutter_rate <= 0:
             return []
         out = []
+        scale = frame.width / float(REFERENCE_RESOLUTION[0])
+        lo, hi = cfg.clutter_size_px[0] * scale, cfg.clutter_size_px[1] * scale
         for _ in range(int(self.rng.poisson(cfg.clutter_rate))):
-            side_w = float(self.rng.uniform(*cfg.clutter_size_px))
-            side_h = float(self.rng.uniform(cfg.clutter_size_px[0], cfg.clutter_size_px[1]))
+            side_w = float(self.rng.uniform(lo, hi))
+            side_h = float(self.rng.uniform(lo, hi))
             u0 = float(self.rng.uniform(0, max(frame.width - side_w, 1)))
             v0 = float(self.rng.uniform(0, max(frame.height - side_h, 1)))
             label = LABELS[int(self.rng.integers(len(LABELS)))]

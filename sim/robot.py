@@ -86,6 +86,9 @@ class SimConfig:
         map_bounds: fixed mapper bounds (x0, y0, x1, y1) metres; None lets the map grow.
         map_rate: Hz at which the occupancy grid is republished from the mapper (slam_toolbox's
             /map updates at about 1-2 Hz); scans are integrated at the lidar rate regardless.
+        reuse_frames: re-use the last rendered pixels when nothing in the scene moved and the camera
+            pose, floor and size are exactly the same (bit-identical frames, counted in
+            :attr:`SimRobot.render_stats`).
     """
 
     step: float = 0.05
@@ -125,6 +128,7 @@ class SimConfig:
     elevator_helper: bool = True
     map_bounds: tuple[float, float, float, float] | None = None
     map_rate: float = 2.0
+    reuse_frames: bool = True
 
     def validate(self) -> None:
         """Raise :class:`SimRobotError` naming the first bad field."""
@@ -243,6 +247,9 @@ class SimRobot:
         self.dialogue: list[dict] = []
         self.distance_travelled = 0.0
         self.blocked = False
+        #: Frames rendered and re-used (stream and full resolution), and the renderer's CPU seconds.
+        self.render_stats: dict[str, float] = {"rendered": 0, "reused": 0, "full_rendered": 0, "full_reused": 0}
+        self._last_render: dict[tuple[int, int], tuple[tuple, tuple[np.ndarray, np.ndarray, np.ndarray]]] = {}
         col = p.createCollisionShape(p.GEOM_CYLINDER, radius=c.radius, height=c.body_height,
                                      physicsClientId=self.client)
         vis = p.createVisualShape(p.GEOM_CYLINDER, radius=c.radius, length=c.body_height,
@@ -669,11 +676,11 @@ class SimRobot:
         starts = np.column_stack([np.full(c.lidar_rays, x), np.full(c.lidar_rays, y), np.full(c.lidar_rays, z)])
         ends = starts.copy()
         ends[:, :2] += dirs * c.lidar_range
-        hits = p.rayTestBatch(starts.tolist(), ends.tolist(), physicsClientId=self.client)
-        ranges = np.full(c.lidar_rays, np.inf, dtype=np.float32)
-        for i, h in enumerate(hits):
-            if h[0] >= 0 and h[0] != self.body:
-                ranges[i] = h[2] * c.lidar_range
+        hits = p.rayTestBatch(starts, ends, physicsClientId=self.client)
+        body = np.fromiter((h[0] for h in hits), dtype=np.int64, count=len(hits))
+        frac = np.fromiter((h[2] for h in hits), dtype=np.float64, count=len(hits))
+        hit = (body >= 0) & (body != self.body)
+        ranges = np.where(hit, frac * c.lidar_range, np.inf).astype(np.float32)
         if c.lidar_noise > 0:
             finite = np.isfinite(ranges)
             ranges[finite] += (self._rng.standard_normal(int(finite.sum())) * c.lidar_noise).astype(np.float32)
@@ -697,7 +704,21 @@ class SimRobot:
     def _render(self, width: int, height: int) -> CameraFrame:
         c = self.config
         T_truth = self._cam_pose(self._truth, self.world.floor_z(self._level) + c.camera_z)
-        rgb, depth, seg = self.world.render(T_truth, width, height, c.hfov, c.near, c.far)
+        full = (width, height) != (c.camera_width, c.camera_height)
+        # The pixels depend only on the camera pose and size and on where every body is: when none of
+        # them changed (the robot waits, speaks or rides with its head still) the last frame is exact.
+        body_pose = p.getBasePositionAndOrientation(self.body, physicsClientId=self.client)
+        key = (T_truth.tobytes(), self.world.scene_version, self._level, body_pose)
+        last = self._last_render.get((width, height))
+        if c.reuse_frames and last is not None and last[0] == key:
+            rgb, depth, seg = last[1]
+            self.render_stats["full_reused" if full else "reused"] += 1
+        else:
+            rgb, depth, seg = self.world.render(T_truth, width, height, c.hfov, c.near, c.far)
+            for a in (rgb, depth, seg):
+                a.flags.writeable = False  # frames may be shared between re-uses: read-only
+            self._last_render[(width, height)] = (key, (rgb, depth, seg))
+            self.render_stats["full_rendered" if full else "rendered"] += 1
         fx = (width / 2.0) / math.tan(c.hfov / 2.0)
         fy = fx
         intr = (fx, fy, (width - 1) / 2.0, (height - 1) / 2.0)

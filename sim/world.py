@@ -401,6 +401,8 @@ class SimWorld:
         npc_bodies: NPC id -> body id.
         people: the :class:`reasonnav.sim.npc.People` driving the NPC bodies, if attached.
         elevators: the :class:`reasonnav.sim.elevator.ElevatorBank` driving the doors, if attached.
+        scene_version: counter bumped on every body move; two renders with the same version and
+            camera pose give the same pixels (the robot re-uses frames on that basis).
     """
 
     def __init__(self, plan: FloorPlan, client: int | None = None, gui: bool = False,
@@ -439,6 +441,8 @@ class SimWorld:
         self._home: dict[int, tuple[tuple[float, ...], tuple[float, ...]]] = {}
         self._body_level: dict[int, int] = {}
         self._active: int | None = None
+        #: Bumped whenever a body moves: equal versions and camera poses render identical frames.
+        self.scene_version = 0
         p.setGravity(0, 0, 0, physicsClientId=self.client)
         for floor in plan.floors:
             self._build_floor(floor.level)
@@ -599,6 +603,7 @@ class SimWorld:
     def _move(self, body: int, pos: Sequence[float], orn: Sequence[float]) -> None:
         """Put a body at its home pose (plus its floor's parking shift) and remember the pose."""
         self._home[body] = (tuple(pos), tuple(orn))
+        self.scene_version += 1
         dx = self._offset(self._body_level[body])
         p.resetBasePositionAndOrientation(body, (pos[0] + dx, pos[1], pos[2]), orn, physicsClientId=self.client)
 

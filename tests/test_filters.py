@@ -176,3 +176,41 @@ def test_approach_pose_math() -> None:
 def test_detection_rejects_bad_box() -> None:
     with pytest.raises(ValueError, match="u0 < u1"):
         Detection("door", (10, 10, 5, 20), 0.5)
+
+
+def _sequential_ransac(points: np.ndarray, tol: float = 0.03, iters: int = 60, seed: int = 0):
+    """RANSAC one hypothesis at a time (the loop the batched version replaced)."""
+    rng = np.random.default_rng(seed)
+    best_count, best = 0, None
+    for _ in range(iters):
+        a, b, c = points[rng.choice(len(points), 3, replace=False)]
+        n = np.cross(b - a, c - a)
+        if np.linalg.norm(n) < 1e-9:
+            continue
+        n /= np.linalg.norm(n)
+        inl = np.abs((points - a) @ n) < tol
+        if int(inl.sum()) > best_count:
+            best_count, best = int(inl.sum()), inl
+    return best_count, best
+
+
+def test_batched_ransac_picks_the_sequential_plane() -> None:
+    from reasonnav.perception.filters import ransac_plane
+
+    rng = np.random.default_rng(4)
+    for trial in range(20):
+        n_in, n_out = int(rng.integers(30, 400)), int(rng.integers(0, 300))
+        normal = rng.normal(size=3)
+        normal /= np.linalg.norm(normal)
+        basis = np.linalg.svd(normal[None])[2][1:]
+        inl = rng.uniform(-1, 1, (n_in, 2)) @ basis + rng.normal(0, 0.005, (n_in, 1)) * normal + 2.0
+        pts = np.vstack([inl, rng.uniform(-1, 3, (n_out, 3))])
+        count, best = _sequential_ransac(pts, seed=trial)
+        got = ransac_plane(pts, seed=trial)
+        if best is None or count < max(10, len(pts) // 3):
+            assert got is None
+            continue
+        assert got is not None
+        ref_inliers = pts[best]
+        assert np.allclose(got[1], ref_inliers.mean(axis=0), atol=1e-9)
+        assert abs(abs(float(got[0] @ normal)) - 1.0) < 1e-2

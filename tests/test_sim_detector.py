@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from reasonnav.perception.bench import world_frame
-from reasonnav.perception.detector import DetectionError
+from reasonnav.perception.detector import Detection, DetectionError
 from reasonnav.perception.sim_detector import SimDetector, SimDetectorConfig, merge_contained
 from reasonnav.sim.floorplan import load_floorplan
 from reasonnav.sim.world import SimWorld
@@ -128,3 +128,77 @@ def test_pybullet_poster_false_positive_rate(world: SimWorld) -> None:
     assert fp_sign > fp_label > 0
     ideal = SimDetector(world.labels, SimDetectorConfig.ideal())
     assert not any(d.source_id == poster for _ in range(20) for d in ideal.detect(frame))
+
+
+def _reference_detect(det: SimDetector, frame: CameraFrame) -> list:
+    """The whole-frame detector as it was before vectorising: np.unique, one full mask per body."""
+    from reasonnav.perception.sim_detector import POSTER, decode_segmentation
+
+    cfg = det.config
+    ids = decode_segmentation(frame.segmentation)
+    out = []
+    for body in [int(b) for b in np.unique(ids) if int(b) in det.world_labels]:
+        mask = ids == body
+        if int(mask.sum()) < cfg.min_pixels:
+            continue
+        if det.world_labels[body] == POSTER:
+            if det.rng.random() >= cfg.poster_false_positive_rate:
+                continue
+            label = "directions sign" if det.rng.random() < cfg.poster_as_sign_fraction else "room label"
+            factor = cfg.poster_confidence_factor
+        else:
+            if cfg.drop_rate > 0 and det.rng.random() < cfg.drop_rate:
+                continue
+            label, factor = det.world_labels[body], 1.0
+        f_d, f_o, f_v, ok = det.visibility(frame, mask, label)
+        if not ok:
+            continue
+        conf = cfg.peak_confidence.get(label, 0.5) * factor * f_d * f_o * f_v
+        if cfg.confidence_noise > 0:
+            conf *= max(0.0, 1.0 + det.rng.normal(0.0, cfg.confidence_noise))
+        conf = float(np.clip(conf, 0.0, 1.0))
+        if conf <= 0.0:
+            continue
+        rows, cols = np.nonzero(mask.any(axis=1))[0], np.nonzero(mask.any(axis=0))[0]
+        box = (slice(int(rows[0]), int(rows[-1]) + 1), slice(int(cols[0]), int(cols[-1]) + 1))
+        out.append((label, det._box(box, mask.shape), conf, body, mask))
+    return out
+
+
+def test_vectorised_detector_matches_whole_frame_reference(world: SimWorld) -> None:
+    # The same seeded error model on real rendered frames: identical labels, boxes, scores and masks.
+    cfg = SimDetectorConfig.default()
+    cfg.clutter_rate = 0.0  # clutter is drawn after detection in both; leave it out of the comparison
+    fast, ref = SimDetector(world.labels, cfg, seed=11), SimDetector(world.labels, cfg, seed=11)
+    views = [(3.0, 0.6, math.pi / 2), (3.0, 1.8, -math.pi / 2), (5.5, 1.2, 0.0), (5.75, 2.1, -math.pi / 2),
+             (1.0, 1.2, 0.0), (10.0, 1.2, math.pi)]
+    seen = 0
+    for _ in range(5):
+        for x, y, yaw in views:
+            frame = world_frame(world, x, y, yaw)
+            got = fast.detect(frame)
+            want = _reference_detect(ref, frame)
+            want = merge_contained([Detection(label=a, box=b, confidence=c, source_id=s, mask=m)
+                                    for a, b, c, s, m in want])
+            assert [(d.label, d.box, d.confidence, d.source_id) for d in got] == \
+                [(d.label, d.box, d.confidence, d.source_id) for d in want]
+            assert all(np.array_equal(a.mask, b.mask) for a, b in zip(got, want, strict=True))
+            seen += len(got)
+    assert seen > 20
+
+
+def test_pixel_thresholds_scale_with_resolution(world: SimWorld) -> None:
+    # A half-size stream sees a quarter of the pixels: thresholds given at 320x240 scale with it, so
+    # the room label found at 320x240 is still found at 160x120, although its pixel count there is
+    # below the (unscaled) threshold.
+    big_frame = world_frame(world, 3.0, 0.6, math.pi / 2)
+    small_frame = world_frame(world, 3.0, 0.6, math.pi / 2, width=160, height=120)
+    plate = next(b for b, lab in world.labels.items() if lab == "room label" and (big_frame.segmentation == b).any())
+    px_big = int((big_frame.segmentation == plate).sum())
+    px_small = int((small_frame.segmentation == plate).sum())
+    cfg = SimDetectorConfig.ideal()
+    cfg.min_pixels = int(0.9 * px_big)
+    assert px_small < cfg.min_pixels  # unscaled, the plate would be too small at 160x120
+    det = SimDetector(world.labels, cfg)
+    assert plate in {d.source_id for d in det.detect(big_frame)}
+    assert plate in {d.source_id for d in det.detect(small_frame)}

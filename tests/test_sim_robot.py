@@ -194,3 +194,32 @@ def test_brushing_a_door_jamb_slides_past_instead_of_wedging():
     t = r.truth_pose()
     assert t.y < 2.0, f"wedged in the doorway at {t}"
     r.close()
+
+
+def test_still_scene_reuses_the_exact_frame_and_motion_renders_anew():
+    cfg = SimConfig(camera_rate=5.0, lidar_noise=0.0)
+    r = SimRobot(_plan(), cfg)
+    fresh = SimRobot(_plan(), SimConfig(camera_rate=5.0, lidar_noise=0.0, reuse_frames=False))
+    try:
+        r.spin_once(1.0)  # standing still, head still: nothing in view moves
+        fresh.spin_once(1.0)
+        assert r.render_stats["reused"] >= 4 and fresh.render_stats["reused"] == 0
+        a, b = r.camera_frame(), fresh.camera_frame()
+        assert np.array_equal(a.rgb, b.rgb) and np.array_equal(a.depth, b.depth)
+        assert np.array_equal(a.segmentation, b.segmentation)
+        assert not a.rgb.flags.writeable  # shared between re-uses
+        rendered = r.render_stats["rendered"]
+        r.set_pan_tilt(0.5, 0.0)  # the head turns: new pixels
+        r.spin_once(0.4)
+        assert r.render_stats["rendered"] > rendered
+        rendered = r.render_stats["rendered"]
+        r.spin_once(1.0)  # head arrived and still again
+        version = r.world.scene_version
+        r.world.place_npc("N1", 8.0, 1.0, 0.0)  # someone moves: the scene changed
+        assert r.world.scene_version > version
+        before = r.render_stats["rendered"]
+        r.spin_once(0.2)
+        assert r.render_stats["rendered"] > before >= rendered
+    finally:
+        r.close()
+        fresh.close()
