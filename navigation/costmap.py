@@ -5,13 +5,25 @@ Costs follow nav2_costmap_2d: 254 lethal on obstacle cells, 253 inscribed within
 ``252 * exp(-cost_scaling * (d - robot_radius))`` out to the inflation radius, 0 beyond, and 255
 for unknown cells (which, as with Nav2's default ``inflate_unknown: false``, only take the
 inscribed or lethal cost, never the decaying one).
+
+A grid published by the robot's mapper (:class:`~reasonnav.navigation.mapping.MapGrid`) is inflated
+incrementally: the costmap of its previous revision is kept, and only the cells within the
+inflation radius of a changed box are recomputed, from a crop one more inflation radius wide (the
+exact Euclidean distance transform of the crop equals the whole map's wherever it matters, i.e.
+up to the inflation radius). The result is bit-identical to inflating the whole map.
 """
 
 from __future__ import annotations
 
+import math
+import threading
+import weakref
+from dataclasses import dataclass
+
 import cv2
 import numpy as np
 
+from reasonnav.navigation.mapping import MapGrid, MapHistory, expand_box, merge_boxes, replay
 from reasonnav.types import OccupancyGrid
 
 FREE = 0
@@ -59,7 +71,8 @@ def inflate(
         unknown_cost: cost of unknown cells not within the inscribed radius of an obstacle.
 
     Returns:
-        HxW uint8 costs, same indexing as ``grid.data`` (row 0 south).
+        HxW uint8 costs, same indexing as ``grid.data`` (row 0 south); read-only (and shared by
+        calls for the same revision) when ``grid`` is a mapper's :class:`MapGrid`.
 
     Raises:
         CostmapError: on a non-2D grid or negative radii.
@@ -73,13 +86,96 @@ def inflate(
         )
     if not 0 <= unknown_cost <= 255:
         raise CostmapError(f"unknown_cost must fit in uint8, got {unknown_cost}")
-    dist = obstacle_distance(grid)
+    history = grid.history if isinstance(grid, MapGrid) else None
+    if history is None:
+        return _inflate_data(grid.data, grid.resolution, robot_radius, inflation_radius, cost_scaling, unknown_cost)
+    return _inflate_incremental(grid, history, robot_radius, inflation_radius, cost_scaling, unknown_cost)
+
+
+@dataclass
+class _Inflated:
+    revision: int
+    costs: np.ndarray  # read-only, handed out as is
+
+
+# One costmap per (mapper history, settings); entries go when the history does (a map reset).
+_CACHE: weakref.WeakKeyDictionary[MapHistory, dict[tuple[float, ...], _Inflated]] = weakref.WeakKeyDictionary()
+_CACHE_LOCK = threading.Lock()
+_STATS = {"full": 0, "incremental": 0, "reused": 0}
+
+
+def inflation_stats() -> dict[str, int]:
+    """How mapper grids were inflated so far in this process: full, incremental, reused (unchanged)."""
+    return dict(_STATS)
+
+
+def _inflate_incremental(
+    grid: MapGrid,
+    history: MapHistory,
+    robot_radius: float,
+    inflation_radius: float,
+    cost_scaling: float,
+    unknown_cost: int,
+) -> np.ndarray:
+    """Update the cached costmap of the grid's history in the boxes changed since it was made."""
+    key = (float(robot_radius), float(inflation_radius), float(cost_scaling), float(unknown_cost), grid.resolution)
+    with _CACHE_LOCK:
+        entry = _CACHE.setdefault(history, {}).get(key)
+    events = None if entry is None else history.since(entry.revision, grid.revision)
+    if entry is not None and events == []:
+        _STATS["reused"] += 1
+        return entry.costs
+    args = (grid.resolution, robot_radius, inflation_radius, cost_scaling, unknown_cost)
+    costs = None
+    if entry is not None and events is not None:
+        costs, boxes = replay(events, entry.costs, UNKNOWN)
+        if costs.shape != grid.shape:
+            costs = None
+    if costs is None:
+        _STATS["full"] += 1
+        costs = _inflate_data(grid.data, *args)
+    else:
+        _STATS["incremental"] += 1
+        # Costs depend on obstacles within the larger radius; crops one more radius wide are exact.
+        reach = int(math.ceil(max(robot_radius, inflation_radius) / grid.resolution)) + 2
+        for box in merge_boxes([expand_box(b, reach, grid.shape) for b in boxes]):
+            crop = expand_box(box, reach, grid.shape)
+            sub = _inflate_data(grid.data[crop[0] : crop[1], crop[2] : crop[3]], *args)
+            costs[box[0] : box[1], box[2] : box[3]] = sub[
+                box[0] - crop[0] : box[1] - crop[0], box[2] - crop[2] : box[3] - crop[2]
+            ]
+    costs.flags.writeable = False
+    with _CACHE_LOCK:
+        entries = _CACHE.setdefault(history, {})
+        old = entries.get(key)
+        if old is None or old.revision <= grid.revision:
+            if len(entries) >= 4 and key not in entries:
+                entries.pop(next(iter(entries)))
+            entries[key] = _Inflated(grid.revision, costs)
+    return costs
+
+
+def _inflate_data(
+    data: np.ndarray,
+    resolution: float,
+    robot_radius: float,
+    inflation_radius: float,
+    cost_scaling: float,
+    unknown_cost: int,
+) -> np.ndarray:
+    """Whole-array inflation of int8 occupancy data (the reference the incremental path matches)."""
+    occ = data >= OccupancyGrid.OCCUPIED_THRESHOLD
+    if not occ.any():
+        dist = np.full(data.shape, np.float32(1e6), dtype=np.float32)
+    else:
+        src = np.where(occ, 0, 255).astype(np.uint8)
+        dist = cv2.distanceTransform(src, cv2.DIST_L2, cv2.DIST_MASK_PRECISE) * np.float32(resolution)
     # A little slack so a radius that is a whole number of cells is inclusive, as in Nav2.
     slack = np.float32(1e-4)
     decay = MAX_NON_OBSTACLE * np.exp(-cost_scaling * np.maximum(dist - robot_radius, 0.0))
     costs = np.where(dist <= inflation_radius + slack, decay, 0.0).astype(np.uint8)
     costs[dist <= robot_radius + slack] = INSCRIBED
-    costs[grid.occupied_mask()] = LETHAL
-    unknown = grid.unknown_mask() & (costs < INSCRIBED)
+    costs[occ] = LETHAL
+    unknown = (data < 0) & (costs < INSCRIBED)
     costs[unknown] = unknown_cost
     return costs

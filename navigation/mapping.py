@@ -113,6 +113,75 @@ class MapGrid(OccupancyGrid):
     revision: int = -1
 
 
+def expand_box(box: Box, margin: int, shape: tuple[int, int]) -> Box:
+    """``box`` grown by ``margin`` cells on every side, clipped to a grid of ``shape``."""
+    return (
+        max(0, box[0] - margin),
+        min(shape[0], box[1] + margin),
+        max(0, box[2] - margin),
+        min(shape[1], box[3] + margin),
+    )
+
+
+def merge_boxes(boxes: list[Box]) -> list[Box]:
+    """Merge boxes whose union box is no larger than the two apart (so overlaps are done once).
+
+    Args:
+        boxes: half-open (r0, r1, c0, c1) boxes.
+
+    Returns:
+        Boxes covering at least the same cells, none of them empty.
+    """
+
+    def area(b: Box) -> int:
+        return max(0, b[1] - b[0]) * max(0, b[3] - b[2])
+
+    out: list[Box] = []
+    for box in boxes:
+        if area(box) == 0:
+            continue
+        cur = box
+        merged = True
+        while merged:
+            merged = False
+            for i, other in enumerate(out):
+                union = (min(cur[0], other[0]), max(cur[1], other[1]), min(cur[2], other[2]), max(cur[3], other[3]))
+                if area(union) <= area(cur) + area(other):
+                    out.pop(i)
+                    cur = union
+                    merged = True
+                    break
+        out.append(cur)
+    return out
+
+
+def replay(
+    events: list[tuple[str, tuple[int, int, int, int]]], array: np.ndarray, fill: int | float
+) -> tuple[np.ndarray, list[Box]]:
+    """Apply a history's growth shifts to a cached per-cell array; collect the changed boxes.
+
+    Args:
+        events: from :meth:`MapHistory.since`.
+        array: a consumer's per-cell result for the older revision (not modified).
+        fill: value for cells the grid gained (they are in the returned boxes anyway).
+
+    Returns:
+        (the array, copied, in the newer revision's shape; the changed boxes in its coordinates).
+    """
+    out = array.copy()
+    boxes: list[Box] = []
+    for kind, p in events:
+        if kind == "shift":
+            dr, dc, rows, cols = p
+            grown = np.full((rows, cols), fill, dtype=out.dtype)
+            grown[dr : dr + out.shape[0], dc : dc + out.shape[1]] = out
+            out = grown
+            boxes = [(b[0] + dr, b[1] + dr, b[2] + dc, b[3] + dc) for b in boxes]
+        else:
+            boxes.append(p)
+    return out, boxes
+
+
 def occupancy_values(logodds: np.ndarray) -> np.ndarray:
     """Published cell values of log-odds: ``round(100 * P(occupied))`` as int8 (0..100).
 
