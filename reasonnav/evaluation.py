@@ -1,20 +1,33 @@
 """Evaluation: task suites, ablations, the paper's tables, failure causes and SPL.
 
 ``reasonnav bench episodes --suite hospital --ablations full,no-signs-people,closest,random``
-runs every task of a suite under every ablation, in parallel processes (or on a Ray cluster),
-resumably (a finished episode's ``result.json`` is kept and not run again), and prints the
-paper's tables (Sec. 4, Tables 2-4): success rate, average duration and distance with failures
+runs every task of a suite under every ablation, each episode in its own process (or Ray task),
+resumably, and prints the paper's tables (Sec. 4, Tables 2-4): success rate, average duration and distance with failures
 counted as 900 s and 100 m, SPL against the simulator's shortest path, decisions, backend calls,
 tokens and cost, and the top-3 failure causes per failed episode.
+
+Reliability (docs/benchmark.md, "Resume and crashes"): a worker that dies is an episode recorded
+as failed (``error: worker died``, retried on the next run) and the suite goes on; workers die with
+the parent (``PR_SET_PDEATHSIG`` plus a parent-watch thread). Each ``result.json`` carries a
+fingerprint of what determines it (task, world file content, ablation, backend settings, code);
+resume reuses only matching results and says how many it reruns and why; unreadable results are
+set aside as ``result.json.corrupt-*``. Files are written atomically; one run at a time holds
+``<out>/.lock``; every attempt of an episode logs into its own ``attempt-N/`` folder.
 """
 
 from __future__ import annotations
 
 import argparse
 import csv
+import hashlib
 import json
 import math
+import os
+import re
 import sys
+import tempfile
+import threading
+import time
 from collections import Counter
 from collections.abc import Iterable
 from dataclasses import asdict, dataclass, field
@@ -46,6 +59,33 @@ FAILURE_CAUSES = (
 
 class SuiteError(ValueError):
     """A malformed or unknown task suite."""
+
+
+#: A task id is a plain name: it becomes a folder under ``--out``.
+TASK_ID_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.\-]{0,63}$")
+#: Largest suite file, bytes.
+MAX_SUITE_BYTES = 1024 * 1024
+#: Most tasks in a suite.
+MAX_TASKS = 10_000
+#: Seconds ``--executor ray --address`` waits for the cluster before giving up.
+RAY_CONNECT_TIMEOUT = 30.0
+
+
+def check_task_id(value: Any, where: str = "task id") -> str:
+    """A task id as a folder name: letters, digits, ``_ . -``, no separators, no ``..``, <= 64 chars.
+
+    Raises:
+        TaskIdError: naming the id (capped) and what is accepted.
+    """
+    from reasonnav.errors import TaskIdError, brief
+
+    text = str(value) if isinstance(value, str | int) and not isinstance(value, bool) else None
+    if text is None or not TASK_ID_RE.match(text) or ".." in text:
+        raise TaskIdError(
+            f"{where} {brief(value)} is not a plain name: use up to 64 letters, digits, '_', '.', '-' "
+            "(no '/', no '..'), it becomes a folder under --out"
+        )
+    return text
 
 
 @dataclass
@@ -91,42 +131,89 @@ def load_suite(source: str | Path) -> Suite:
     Raises:
         SuiteError: unknown name, unreadable file or malformed content (the message says which).
     """
+    from reasonnav.errors import InputLimitError, brief
+    from reasonnav.sim.floorplan import load_yaml_bounded
+
     path = Path(source)
     if not path.exists():
         ref = resources.files("reasonnav") / "suites" / f"{source}.yaml"
         if not ref.is_file():
-            raise SuiteError(f"unknown suite {str(source)!r}: not a file, and not one of {list_suites()}")
+            raise SuiteError(f"unknown suite {brief(str(source))}: not a file, and not one of {list_suites()}")
         path = Path(str(ref))
     try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except (OSError, yaml.YAMLError) as exc:
-        raise SuiteError(f"{path}: cannot read suite: {exc}") from exc
+        if path.stat().st_size > MAX_SUITE_BYTES:
+            raise SuiteError(f"{path}: suite file is {path.stat().st_size} bytes, more than {MAX_SUITE_BYTES}")
+        data = load_yaml_bounded(path.read_text(encoding="utf-8"))  # no aliases: nothing expands
+    except InputLimitError as exc:
+        raise SuiteError(f"{path}: {exc}") from None
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
+        raise SuiteError(f"{path}: cannot read suite: {brief(str(exc))}") from None
     if not isinstance(data, dict) or not isinstance(data.get("tasks"), list) or not data["tasks"]:
         raise SuiteError(f"{path}: a suite needs 'name' and a non-empty 'tasks' list")
+    if len(data["tasks"]) > MAX_TASKS:
+        raise SuiteError(f"{path}: {len(data['tasks'])} tasks, more than the limit of {MAX_TASKS}")
+    unknown_top = set(data) - {"name", "description", "tasks"}
+    if unknown_top:
+        raise SuiteError(f"{path}: unknown top-level key(s) {brief(sorted(map(str, unknown_top)))}")
     tasks, seen = [], set()
     for i, t in enumerate(data["tasks"]):
+        where = f"{path}: tasks[{i}]"
         if not isinstance(t, dict):
-            raise SuiteError(f"{path}: tasks[{i}] must be a mapping")
+            raise SuiteError(f"{where} must be a mapping")
         unknown = set(t) - {"id", "world", "goal", "start", "time_limit", "seed"}
         if unknown:
-            raise SuiteError(f"{path}: tasks[{i}]: unknown key(s) {sorted(unknown)}")
+            raise SuiteError(f"{where}: unknown key(s) {brief(sorted(map(str, unknown)))}")
         for key in ("id", "world", "goal"):
             if key not in t:
-                raise SuiteError(f"{path}: tasks[{i}]: missing '{key}'")
-        if t["id"] in seen:
-            raise SuiteError(f"{path}: tasks[{i}]: duplicate id {t['id']!r}")
-        seen.add(t["id"])
+                raise SuiteError(f"{where}: missing '{key}'")
+        tid = check_task_id(t["id"], f"{where}: id")
+        if tid in seen:
+            raise SuiteError(f"{where}: duplicate id {tid!r}")
+        seen.add(tid)
+        for key in ("world", "goal"):
+            if not isinstance(t[key], str | int) or isinstance(t[key], bool) or not 0 < len(str(t[key])) <= 200:
+                raise SuiteError(f"{where}: '{key}' must be a non-empty text of at most 200 characters, "
+                                 f"got {brief(t[key])}")
         tasks.append(
             Task(
-                id=str(t["id"]),
+                id=tid,
                 world=str(t["world"]),
                 goal=str(t["goal"]),
-                start=t.get("start"),
-                time_limit=float(t.get("time_limit", 900.0)),
-                seed=int(t.get("seed", 0)),
+                start=_suite_start(t.get("start"), where),
+                time_limit=_suite_number(t.get("time_limit", 900.0), f"{where}: time_limit", 0.0, 86400.0),
+                seed=int(_suite_number(t.get("seed", 0), f"{where}: seed", -(2**31), 2**31, integer=True)),
             )
         )
     return Suite(name=str(data.get("name", path.stem)), tasks=tasks, base_dir=path.parent)
+
+
+def _suite_number(value: Any, where: str, lo: float, hi: float, integer: bool = False) -> float:
+    """A suite number: int or float (not a boolean or text), finite, within (lo, hi]."""
+    from reasonnav.errors import brief
+
+    ok = isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
+    if ok and integer and not float(value).is_integer():
+        ok = False
+    if not ok or not lo < float(value) <= hi:
+        kind = "a whole number" if integer else "a number"
+        raise SuiteError(f"{where} must be {kind} in ({lo:g}, {hi:g}], got {brief(value)}")
+    return float(value)
+
+
+def _suite_start(value: Any, where: str) -> dict[str, float] | None:
+    """A task's ``start``: None or ``{x, y[, yaw, floor]}`` of finite numbers."""
+    from reasonnav.errors import brief
+
+    if value is None:
+        return None
+    if not isinstance(value, dict) or not {"x", "y"} <= set(value) or not set(value) <= {"x", "y", "yaw", "floor"}:
+        raise SuiteError(f"{where}: start must be a mapping with x, y and optionally yaw, floor; got {brief(value)}")
+    out: dict[str, float] = {}
+    for k, v in value.items():
+        out[k] = _suite_number(v, f"{where}: start.{k}", -1e4 if k != "floor" else -1001, 1e4, integer=k == "floor")
+    if "floor" in out:
+        out["floor"] = int(out["floor"])
+    return out
 
 
 def resolve_world(spec: str, base_dir: Path, cache_dir: Path) -> str:
@@ -156,7 +243,14 @@ def resolve_world(spec: str, base_dir: Path, cache_dir: Path) -> str:
         out = cache_dir / name
         if not out.exists():
             cache_dir.mkdir(parents=True, exist_ok=True)
-            dump_floorplan(generate(**kw), out)
+            fd, tmp = tempfile.mkstemp(dir=cache_dir, prefix=f".{name}.", suffix=".yaml")
+            os.close(fd)
+            try:  # generated under a unique name, then renamed: a concurrent reader never sees half a file
+                dump_floorplan(generate(**kw), tmp)
+                os.replace(tmp, out)
+            finally:
+                if os.path.exists(tmp):
+                    os.unlink(tmp)
         return str(out)
     local = base_dir / spec
     if spec.endswith((".yaml", ".yml", ".json")) and local.exists():
@@ -218,18 +312,123 @@ class EpisodeRecord:
     wall_time: float
     latency_model: str
     log_path: str
+    fingerprint: dict[str, str] = field(default_factory=dict)
+    attempt: int = 1
 
 
 def _backend_for(ablation: str, backend: str) -> str:
     return ablation if ablation in ("closest", "random") else backend
 
 
+def atomic_write(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` atomically: a temp file with a unique name beside it, then a rename."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+_CODE_VERSION: str | None = None
+
+
+def code_version() -> str:
+    """The package version and a hash of its Python sources (a result of other code is stale)."""
+    global _CODE_VERSION
+    if _CODE_VERSION is None:
+        from reasonnav import __version__
+
+        root = Path(__file__).resolve().parent.parent
+        h = hashlib.sha256()
+        folders = ("reasonnav", "trees", "behaviors", "skills", "perception", "navigation", "vlm", "prompts", "sim")
+        for folder in folders:
+            for f in sorted((root / folder).rglob("*")):
+                if f.suffix in (".py", ".txt", ".yaml") and f.is_file() and "tests" not in f.parts:
+                    h.update(str(f.relative_to(root)).encode())
+                    h.update(f.read_bytes())
+        _CODE_VERSION = f"{__version__}+{h.hexdigest()[:12]}"
+    return _CODE_VERSION
+
+
+def _world_hash(world: str) -> str:
+    """Hash of the world file's content (a built-in world's packaged file)."""
+    from reasonnav.sim.floorplan import _read_text
+
+    _, text, _ = _read_text(world)
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()[:16]
+
+
+def episode_fingerprint(task: Task, ablation: str, backend: str, world: str,
+                        decision_latency: float | None = None) -> dict[str, str]:
+    """What determines one episode's result, in parts (so resume can say which one changed).
+
+    Parts: ``task`` (goal, start, time limit, seed), ``world`` (the file's content hash), ``ablation``,
+    ``backend`` (the effective backend and its settings: decision latency, base URL and model for a VLM),
+    ``code`` (:func:`code_version`).
+    """
+    spec = {"goal": task.goal, "start": task.start, "time_limit": float(task.time_limit), "seed": int(task.seed)}
+    eff = _backend_for(ablation, backend)
+    settings: dict[str, Any] = {"backend": eff, "decision_latency": decision_latency}
+    if eff == "openai":
+        settings["base_url"] = os.environ.get("REASONNAV_BASE_URL", "https://api.openai.com/v1")
+        settings["model"] = os.environ.get("REASONNAV_MODEL", "gpt-4.1")
+
+    def digest(obj: Any) -> str:
+        return hashlib.sha256(json.dumps(obj, sort_keys=True, default=str).encode()).hexdigest()[:16]
+
+    return {"task": digest(spec), "world": _world_hash(world), "ablation": ablation, "backend": digest(settings),
+            "code": code_version()}
+
+
+def stale_parts(stored: dict[str, str] | None, current: dict[str, str]) -> list[str]:
+    """Which fingerprint parts differ (all of them, as ``no fingerprint``, for an old result)."""
+    if not stored:
+        return ["no fingerprint"]
+    return [k for k in current if stored.get(k) != current[k]]
+
+
+def _next_attempt_dir(ep_dir: Path) -> Path:
+    """``ep_dir/attempt-N`` with N one more than the attempts already there (created now)."""
+    ep_dir.mkdir(parents=True, exist_ok=True)
+    n = 1
+    for d in ep_dir.glob("attempt-*"):
+        tail = d.name.split("-", 1)[1]
+        if tail.isdigit():
+            n = max(n, int(tail) + 1)
+    while True:
+        try:
+            (ep_dir / f"attempt-{n}").mkdir()
+            return ep_dir / f"attempt-{n}"
+        except FileExistsError:
+            n += 1
+
+
 def run_one(task: Task, ablation: str, backend: str, out_dir: Path, suite_name: str, world: str,
             decision_latency: float | None = None) -> EpisodeRecord:
-    """Run one (task, ablation) episode and write its ``result.json`` (a pure function of its inputs)."""
-    from reasonnav.episode import EpisodeConfig, run_episode
+    """Run one (task, ablation) episode and write its ``result.json`` (a pure function of its inputs).
 
-    ep_dir = out_dir / ablation / task.id
+    The episode's log goes to a fresh ``<out>/<ablation>/<task>/attempt-N/``; the goal and the start
+    are checked against the plan first (an impossible task raises before the clock starts).
+    """
+    from reasonnav.episode import EpisodeConfig, run_episode
+    from reasonnav.sim.floorplan import load_floorplan
+    from reasonnav.sim.goalcheck import check_goal, check_start
+
+    ep_dir = out_dir / ablation / check_task_id(task.id)
+    fingerprint = episode_fingerprint(task, ablation, backend, world, decision_latency)
+    plan = load_floorplan(world)
+    start_floor = None
+    if task.start:
+        start_floor = check_start(plan, float(task.start["x"]), float(task.start["y"]),
+                                  None if task.start.get("floor") is None else int(task.start["floor"]),
+                                  float(task.start.get("yaw", 0.0)))
+    check_goal(plan, task.goal, start_floor)
+    attempt_dir = _next_attempt_dir(ep_dir)
     kwargs: dict[str, Any] = dict(
         world=world,
         goal=task.goal,
@@ -237,13 +436,13 @@ def run_one(task: Task, ablation: str, backend: str, out_dir: Path, suite_name: 
         ablation=ablation,
         seed=task.seed,
         time_limit=task.time_limit,
-        out_dir=ep_dir,
+        out_dir=attempt_dir,
         progress=False,
     )
     if task.start:
         from reasonnav.sim.floorplan import Start
 
-        kwargs["start"] = Start(**task.start)
+        kwargs["start"] = Start(**{**task.start, "floor": start_floor})
     if decision_latency is not None:
         kwargs["decision_latency"] = decision_latency
     res = run_episode(EpisodeConfig(**kwargs))
@@ -267,12 +466,37 @@ def run_one(task: Task, ablation: str, backend: str, out_dir: Path, suite_name: 
         wall_time=float(res.wall_time),
         latency_model="measured" if backend == "openai" and ablation not in ("closest", "random") else "modelled",
         log_path=str(res.log_path),
+        fingerprint=fingerprint,
+        attempt=int(attempt_dir.name.split("-", 1)[1]),
     )
-    ep_dir.mkdir(parents=True, exist_ok=True)
-    tmp = ep_dir / "result.json.tmp"
-    tmp.write_text(json.dumps(asdict(rec), indent=1), encoding="utf-8")
-    tmp.replace(ep_dir / "result.json")
+    atomic_write(ep_dir / "result.json", json.dumps(asdict(rec), indent=1))
+    error = ep_dir / "error.txt"
+    if error.exists():  # an earlier attempt's error is history now (its attempt folder keeps its log)
+        error.unlink()
     return rec
+
+
+def _error_record(task: Task, ablation: str, backend: str, out_dir: Path, suite_name: str, message: str,
+                  causes: tuple[str, ...] = ("error",)) -> EpisodeRecord:
+    """A failed record for an episode that could not run or whose worker died; ``error.txt`` says why.
+
+    No ``result.json`` is written, so the next run retries the episode.
+    """
+    from reasonnav.errors import shorten
+
+    message = shorten(message, 2000)  # a huge exception text must not become a huge file
+    ep_dir = out_dir / ablation / task.id
+    try:
+        atomic_write(ep_dir / "error.txt", message + "\n")
+        log_path = str(ep_dir / "error.txt")
+    except OSError:
+        log_path = ""
+    return EpisodeRecord(
+        suite=suite_name, task=task.id, ablation=ablation, backend=_backend_for(ablation, backend),
+        success=False, duration=float(task.time_limit), distance=0.0, shortest=None, decisions=0,
+        vlm_calls=0, tokens=0, cost=0.0, failure_reason=f"error: {message}", causes=list(causes),
+        wall_time=0.0, latency_model="modelled", log_path=log_path,
+    )
 
 
 def _run_one_args(args: tuple[Any, ...]) -> EpisodeRecord:
@@ -280,17 +504,264 @@ def _run_one_args(args: tuple[Any, ...]) -> EpisodeRecord:
     try:
         return run_one(*args)
     except Exception as exc:  # noqa: BLE001 - one broken episode must not stop the suite
+        from reasonnav.errors import shorten
+
         task, ablation, backend, out_dir, suite_name = args[0], args[1], args[2], Path(args[3]), args[4]
-        ep_dir = out_dir / ablation / task.id
-        ep_dir.mkdir(parents=True, exist_ok=True)
-        message = f"{type(exc).__name__}: {exc}"
-        (ep_dir / "error.txt").write_text(message + "\n", encoding="utf-8")
-        return EpisodeRecord(
-            suite=suite_name, task=task.id, ablation=ablation, backend=_backend_for(ablation, backend),
-            success=False, duration=float(task.time_limit), distance=0.0, shortest=None, decisions=0,
-            vlm_calls=0, tokens=0, cost=0.0, failure_reason=f"error: {message}", causes=["error"],
-            wall_time=0.0, latency_model="modelled", log_path=str(ep_dir / "error.txt"),
-        )
+        text = shorten(str(exc), 500)
+        return _error_record(task, ablation, backend, out_dir, suite_name, f"{type(exc).__name__}: {text}")
+
+
+# -- dying with the parent ---------------------------------------------------------------------
+def die_with_parent(parent_pid: int | None = None, poll: float = 0.5) -> None:
+    """Make this process end when its parent does (call first thing in a worker).
+
+    Linux: ``prctl(PR_SET_PDEATHSIG, SIGKILL)`` through ctypes; everywhere: a daemon thread that
+    exits the process when the followed pid is gone (or, for the real parent, when re-parented).
+
+    Args:
+        parent_pid: the process to follow (default: the current parent); another process than the
+            parent (a Ray driver) is followed by the watch thread alone.
+        poll: seconds between checks of the watch thread.
+    """
+    import signal
+
+    parent_pid = os.getppid() if parent_pid is None else parent_pid
+    is_parent = parent_pid == os.getppid()
+    if is_parent and sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(1, signal.SIGKILL, 0, 0, 0)  # PR_SET_PDEATHSIG = 1
+        except (OSError, AttributeError):  # pragma: no cover - no libc prctl
+            pass
+
+    def alive(pid: int) -> bool:
+        try:
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            return False
+        except PermissionError:
+            return True
+        return True
+
+    def gone() -> bool:
+        return (is_parent and os.getppid() != parent_pid) or not alive(parent_pid)
+
+    def watch() -> None:
+        while True:
+            if gone():
+                os._exit(70)  # the parent is gone: nobody will read this episode
+            time.sleep(poll)
+
+    if gone():
+        os._exit(70)  # died before the prctl above took effect
+    threading.Thread(target=watch, name="parent-watch", daemon=True).start()
+
+
+def _episode_process(job: tuple[Any, ...], conn: Any, parent_pid: int) -> None:
+    """Entry point of one episode process: run the job, send the record back, exit."""
+    die_with_parent(parent_pid)
+    rec = _run_one_args(job)
+    conn.send(asdict(rec))
+    conn.close()
+
+
+def _ray_episode(job: tuple[Any, ...], driver_pid: int | None) -> EpisodeRecord:
+    """A Ray task: the episode in a child process of the Ray worker (it dies with the worker).
+
+    On a local Ray instance (``driver_pid`` set) the task also ends when the driver is gone.
+    """
+    if driver_pid is not None:
+        die_with_parent(driver_pid)
+    records = _run_isolated([job], workers=1, on_record=None)
+    return records[0]
+
+
+def _signal_name(code: int | None) -> str:
+    import signal
+
+    if code is None or code >= 0:
+        return f"exit code {code}"
+    try:
+        return f"signal {signal.Signals(-code).name}"
+    except ValueError:
+        return f"signal {-code}"
+
+
+def _run_isolated(jobs: list[tuple[Any, ...]], workers: int, on_record: Any) -> list[EpisodeRecord]:
+    """Run each job in its own spawned process, at most ``workers`` at a time.
+
+    A process that exits without sending its record (killed, out of memory, a crash in C code) is
+    a failed record ``error: worker died (...)``; the others go on.
+    """
+    import multiprocessing as mp
+    from multiprocessing.connection import wait
+
+    ctx = mp.get_context("spawn")
+    pending = list(jobs)
+    running: dict[Any, tuple[Any, Any, tuple[Any, ...]]] = {}  # sentinel -> (process, conn, job)
+    done: list[EpisodeRecord] = []
+    try:
+        while pending or running:
+            while pending and len(running) < max(1, workers):
+                job = pending.pop(0)
+                recv, send = ctx.Pipe(duplex=False)
+                proc = ctx.Process(target=_episode_process, args=(job, send, os.getpid()), daemon=True,
+                                   name=f"episode-{job[1]}-{job[0].id}")
+                proc.start()
+                send.close()
+                running[proc.sentinel] = (proc, recv, job)
+            for sentinel in wait(list(running)):
+                proc, recv, job = running.pop(sentinel)
+                data = None
+                try:
+                    if recv.poll():
+                        data = recv.recv()
+                except (EOFError, OSError):
+                    data = None
+                recv.close()
+                proc.join()
+                if data is not None:
+                    rec = EpisodeRecord(**data)
+                else:
+                    task, ablation, backend, out_dir, suite_name = job[0], job[1], job[2], Path(job[3]), job[4]
+                    rec = _error_record(task, ablation, backend, out_dir, suite_name,
+                                        f"worker died ({_signal_name(proc.exitcode)})")
+                done.append(rec)
+                if on_record is not None:
+                    on_record(rec)
+    finally:
+        for proc, recv, _ in running.values():  # interrupted: no orphans
+            proc.kill()
+            proc.join()
+            recv.close()
+    return done
+
+
+# -- one run per --out -------------------------------------------------------------------------
+class OutLock:
+    """An exclusive ``flock`` on ``<out>/.lock``, released when the process ends (even killed).
+
+    Raises:
+        OutputLockedError: another run holds it (its pid is named).
+    """
+
+    def __init__(self, out_dir: Path) -> None:
+        self.path = Path(out_dir) / ".lock"
+        self._fd: int | None = None
+
+    def __enter__(self) -> OutLock:
+        import fcntl
+
+        from reasonnav.errors import OutputLockedError
+
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = os.pread(fd, 64, 0).decode("ascii", "replace").strip() or "?"
+            os.close(fd)
+            raise OutputLockedError(
+                f"another benchmark run (pid {holder}) is writing into {str(self.path.parent)!r}: wait for it, "
+                "or use another --out"
+            ) from None
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+        self._fd = fd
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        if self._fd is not None:
+            os.close(self._fd)
+            self._fd = None
+
+
+@dataclass
+class ResumeReport:
+    """What resume found in ``--out``.
+
+    Attributes:
+        reused: finished results whose fingerprint matches.
+        stale: ``(ablation/task, [changed parts])`` of results rerun because something changed.
+        corrupt: results that could not be read, renamed to ``result.json.corrupt-*``.
+        retried: episodes whose previous attempt ended in an error (``error.txt``).
+        new: episodes never run.
+    """
+
+    reused: int = 0
+    stale: list[tuple[str, list[str]]] = field(default_factory=list)
+    corrupt: list[str] = field(default_factory=list)
+    retried: int = 0
+    new: int = 0
+
+    def lines(self) -> list[str]:
+        """Console lines: counts and reasons (empty when nothing was there before)."""
+        if not (self.reused or self.stale or self.corrupt or self.retried):
+            return []
+        out = [f"resuming: {self.reused} finished episode(s) reused, {len(self.stale)} stale, "
+               f"{len(self.corrupt)} corrupt, {self.retried} errored before, {self.new} new"]
+        why = Counter(", ".join(parts) for _, parts in self.stale)
+        for reason, n in why.most_common():
+            out.append(f"  rerun {n} stale result(s): changed {reason}")
+        for c in self.corrupt:
+            out.append(f"  set aside unreadable {c}")
+        return out
+
+
+def _load_result(path: Path, current: dict[str, str], report: ResumeReport, key: str) -> EpisodeRecord | None:
+    """A stored result if it is readable and its fingerprint matches; else None (and why, in ``report``)."""
+    try:
+        rec = EpisodeRecord(**json.loads(path.read_text(encoding="utf-8")))
+    except (OSError, UnicodeDecodeError, ValueError, TypeError):
+        aside = path.with_name(f"result.json.corrupt-{time.strftime('%Y%m%d-%H%M%S')}-{os.getpid()}")
+        os.replace(path, aside)
+        report.corrupt.append(str(aside))
+        return None
+    parts = stale_parts(rec.fingerprint, current)
+    if parts:
+        report.stale.append((key, parts))
+        return None
+    report.reused += 1
+    return rec
+
+
+def _ray_init(address: str | None, workers: int, timeout: float = RAY_CONNECT_TIMEOUT) -> Any:
+    """``ray.init`` with a connection timeout (a wrong ``--address`` is an error, never a hang)."""
+    import socket
+
+    import ray  # optional extra: reasonnav[ray]
+
+    from reasonnav.errors import ClusterConnectError
+
+    if address is None:  # a local Ray instance on this machine, sized like the local executor
+        ray.init(num_cpus=max(1, workers), include_dashboard=False, ignore_reinit_error=True, log_to_driver=False)
+        return ray
+    hostport = address.split("://", 1)[-1]
+    if address != "auto" and ":" in hostport:
+        host, _, port = hostport.rpartition(":")
+        try:
+            socket.create_connection((host.strip("[]"), int(port)), timeout=min(timeout, 10.0)).close()
+        except (OSError, ValueError) as exc:
+            raise ClusterConnectError(f"--address {address}: cannot reach the Ray cluster ({exc})") from None
+    box: dict[str, BaseException | None] = {}
+
+    def connect() -> None:
+        try:
+            ray.init(address=address, ignore_reinit_error=True, log_to_driver=False)
+            box["error"] = None
+        except BaseException as exc:  # noqa: BLE001 - reported to the caller below
+            box["error"] = exc
+
+    th = threading.Thread(target=connect, name="ray-connect", daemon=True)
+    th.start()
+    th.join(timeout)
+    if th.is_alive():
+        raise ClusterConnectError(f"--address {address}: no answer from the Ray cluster within {timeout:.0f} s")
+    if box.get("error") is not None:
+        raise ClusterConnectError(f"--address {address}: cannot connect to Ray: {box['error']}") from None
+    return ray
 
 
 def run_suite(
@@ -303,22 +774,30 @@ def run_suite(
     address: str | None = None,
     decision_latency: float | None = None,
     progress: bool = True,
+    collected: dict[tuple[str, str], EpisodeRecord] | None = None,
+    isolate: bool = True,
 ) -> list[EpisodeRecord]:
-    """Run every task under every ablation; finished episodes (with ``result.json``) are reused.
+    """Run every task under every ablation; matching finished results in ``out_dir`` are reused.
 
     Args:
         suite: the tasks.
         ablations: names from :data:`ALL_ABLATIONS`.
         backend: ``offline`` or ``openai`` (``closest`` / ``random`` ablations pick their own).
-        out_dir: results folder; ``<out_dir>/<ablation>/<task>/`` per episode.
+        out_dir: results folder; ``<out_dir>/<ablation>/<task>/`` per episode (locked while running).
         workers: parallel processes for the local executor.
         executor: ``local`` or ``ray``.
         address: Ray cluster address (``auto``, ``ray://host:10001``); None starts a local Ray.
         decision_latency: modelled seconds per backend call (None: the episode default).
         progress: print a line per finished episode.
+        collected: filled with the records as they come (a caller writes tables even if interrupted).
+        isolate: run each episode in its own process (False: in this process, for debugging).
 
     Returns:
         One record per (task, ablation), in suite order.
+
+    Raises:
+        SuiteError: an unknown or unusable ablation. OutputLockedError: another run holds ``out_dir``.
+        ClusterConnectError: the Ray cluster did not answer.
     """
     ablations = list(ablations)
     for a in ablations:
@@ -327,52 +806,68 @@ def run_suite(
         if a in VLM_ONLY_ABLATIONS and backend == "offline":
             raise SuiteError(f"ablation {a!r} removes part of a VLM's input: run it with --backend openai")
     out_dir = Path(out_dir)
+    with OutLock(out_dir):
+        return _run_locked(suite, ablations, backend, out_dir, workers, executor, address, decision_latency,
+                           progress, collected if collected is not None else {}, isolate)
+
+
+def _run_locked(suite: Suite, ablations: list[str], backend: str, out_dir: Path, workers: int, executor: str,
+                address: str | None, decision_latency: float | None, progress: bool,
+                records: dict[tuple[str, str], EpisodeRecord], isolate: bool) -> list[EpisodeRecord]:
     cache = out_dir / "worlds"
-    jobs, done = [], {}
+    jobs = []
+    report = ResumeReport()
     for task in suite.tasks:
+        check_task_id(task.id)
         world = resolve_world(task.world, suite.base_dir, cache)
         if task.goal.startswith("auto-"):
             task = Task(**{**asdict(task), "goal": resolve_goal(task.goal, world, task.start)})
         for a in ablations:
-            result = out_dir / a / task.id / "result.json"
+            ep_dir = out_dir / a / task.id
+            result = ep_dir / "result.json"
+            rec = None
             if result.exists():
-                done[(task.id, a)] = EpisodeRecord(**json.loads(result.read_text(encoding="utf-8")))
+                current = episode_fingerprint(task, a, backend, world, decision_latency)
+                rec = _load_result(result, current, report, f"{a}/{task.id}")
+            elif (ep_dir / "error.txt").exists():
+                report.retried += 1
+            else:
+                report.new += 1
+            if rec is not None:
+                records[(task.id, a)] = rec
             else:
                 jobs.append((task, a, backend, out_dir, suite.name, world, decision_latency))
-    if progress and done:
-        print(f"resuming: {len(done)} episode(s) already finished, {len(jobs)} to run", flush=True)
-    records = dict(done)
+    if progress:
+        for line in report.lines():
+            print(line, flush=True)
+    n_total = len(records) + len(jobs)
 
     def _report(rec: EpisodeRecord) -> None:
         records[(rec.task, rec.ablation)] = rec
         if progress:
             verdict = "ok  " if rec.success else "FAIL"
             print(
-                f"[{len(records):3d}/{len(done) + len(jobs)}] {verdict} {rec.ablation:16s} {rec.task:10s} "
+                f"[{len(records):3d}/{n_total}] {verdict} {rec.ablation:16s} {rec.task:10s} "
                 f"{rec.duration:6.1f} s {rec.distance:6.1f} m {rec.failure_reason}",
                 flush=True,
             )
 
-    if executor == "ray":
-        import ray  # optional extra: reasonnav[ray]
-
-        if address is None:  # a local Ray instance on this machine, sized like the local executor
-            ray.init(num_cpus=max(1, workers), include_dashboard=False, ignore_reinit_error=True, log_to_driver=False)
-        else:
-            ray.init(address=address, ignore_reinit_error=True, log_to_driver=False)
-        remote = ray.remote(_run_one_args)
-        pending = [remote.remote(j) for j in jobs]
+    if executor == "ray" and jobs:
+        ray = _ray_init(address, workers)
+        remote = ray.remote(_ray_episode)
+        driver = os.getpid() if address is None else None
+        pending = [remote.remote(j, driver) for j in jobs]
+        by_ref = dict(zip(pending, jobs, strict=True))
         while pending:
             ready, pending = ray.wait(pending, num_returns=1)
-            _report(ray.get(ready[0]))
-    elif workers > 1 and len(jobs) > 1:
-        import multiprocessing as mp
-        from concurrent.futures import ProcessPoolExecutor, as_completed
-
-        with ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn")) as pool:
-            futures = [pool.submit(_run_one_args, j) for j in jobs]
-            for fut in as_completed(futures):
-                _report(fut.result())
+            try:
+                rec = ray.get(ready[0])
+            except Exception as exc:  # noqa: BLE001 - a lost Ray worker is one failed episode
+                j = by_ref[ready[0]]
+                rec = _error_record(j[0], j[1], j[2], Path(j[3]), j[4], f"worker died (ray: {type(exc).__name__})")
+            _report(rec)
+    elif isolate:
+        _run_isolated(jobs, workers, _report)
     else:
         for j in jobs:
             _report(_run_one_args(j))
@@ -704,16 +1199,35 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--tasks", help="comma-separated task ids to run (default: all)")
     p.add_argument("--no-plots", action="store_true", help="skip matplotlib plots")
     args = p.parse_args(argv)
+    from reasonnav.errors import ArgumentError, TaskIdError, brief
+
+    if args.workers < 1 or args.workers > 256:
+        raise ArgumentError(f"--workers must be in 1..256, got {args.workers}")
     suite = load_suite(args.suite)
     if args.tasks:
-        wanted = set(args.tasks.split(","))
-        suite.tasks = [t for t in suite.tasks if t.id in wanted]
-        if not suite.tasks:
-            raise SuiteError(f"none of the tasks {sorted(wanted)} is in suite {suite.name!r}")
+        wanted = [w.strip() for w in args.tasks.split(",") if w.strip()]
+        known = {t.id for t in suite.tasks}
+        unknown = [w for w in wanted if w not in known]
+        if unknown or not wanted:
+            raise TaskIdError(f"--tasks: {brief(unknown or args.tasks)} not in suite {suite.name!r} "
+                              f"(its tasks: {brief(sorted(known))})")
+        suite.tasks = [t for t in suite.tasks if t.id in set(wanted)]
     out = Path(args.out or f"runs/bench/{suite.name}-{args.backend}")
+    if out.exists() and not out.is_dir():
+        from reasonnav.errors import OutputPathError
+
+        raise OutputPathError(f"--out {str(out)!r} is a file, not a folder")
     ablations = [a.strip() for a in args.ablations.split(",") if a.strip()]
-    records = run_suite(suite, ablations, args.backend, out, args.workers, args.executor, args.address,
-                        args.decision_latency)
+    collected: dict[tuple[str, str], EpisodeRecord] = {}
+    try:
+        records = run_suite(suite, ablations, args.backend, out, args.workers, args.executor, args.address,
+                            args.decision_latency, collected=collected)
+    except KeyboardInterrupt:
+        records = [collected[(t.id, a)] for t in suite.tasks for a in ablations if (t.id, a) in collected]
+        if records:  # tables of what finished, then the usual exit code for Ctrl-C
+            paths = write_outputs(records, out, plots=False)
+            print(f"\ninterrupted: tables of {len(records)} finished episode(s) in {paths['markdown']}", flush=True)
+        raise
     paths = write_outputs(records, out, plots=not args.no_plots)
     print()
     print(f"suite {suite.name} ({len(suite.tasks)} tasks), backend {args.backend}")

@@ -275,6 +275,8 @@ NPC_CLEARANCE = 0.25
 """Metres of free space an NPC needs around its standing point (its body radius)."""
 START_CLEARANCE = 0.25
 """Metres of free space the robot needs around its start position."""
+START_NPC_CLEARANCE = 0.6
+"""Metres between the start and a person's standing point: the robot's 0.3 m radius, the body's 0.25 m, 0.05 m."""
 MIN_CORRIDOR_JOIN = 0.6
 """Metres of shared edge two touching corridors need to count as joined."""
 
@@ -981,6 +983,10 @@ def plan_issues(plan: FloorPlan) -> list[PlanIssue]:
             add("start", "x", f"start ({s.x}, {s.y}) is not in free space (a corridor or room) on floor {s.floor}")
         elif not in_free_space(free, s.x, s.y, START_CLEARANCE):
             add("start", "x", f"start ({s.x}, {s.y}) is closer than {START_CLEARANCE} m to a wall")
+        for n in floor.npcs:
+            if math.dist(n.pos, (s.x, s.y)) < START_NPC_CLEARANCE:
+                add("start", "x", f"start ({s.x}, {s.y}) is {math.dist(n.pos, (s.x, s.y)):.2f} m from npc {n.id} at "
+                    f"({n.pos[0]}, {n.pos[1]}): the robot would start inside them (need {START_NPC_CLEARANCE} m)")
     return issues
 
 

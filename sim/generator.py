@@ -596,6 +596,8 @@ def generate(
     start_x = round(float(rng.uniform(1.0, min(spine[2] - 1.0, 12.0))), 2)
     start_floor = next(f for f in plan_floors if f.level == levels[0])
     start_x = _start_clear_of_people(start_x, CORRIDOR_WIDTH / 2, start_floor.npcs, spine)
+    start_floor = next(f for f in plan_floors if f.level == levels[0])
+    start_x = _start_clear_of_people(start_x, CORRIDOR_WIDTH / 2, start_floor.npcs, spine)
     # Never start inside a person: step along the spine until 0.7 m clear of everyone on the floor.
     people = [n.pos for n in plan_floors[0].npcs]
     for dx in [0.0] + [k * sgn * 0.25 for k in range(1, 40) for sgn in (1, -1)]:
@@ -618,6 +620,19 @@ def generate(
         return validate_plan(plan, source=plan.name)
     except FloorPlanError as exc:  # a generator bug, not bad input
         raise RuntimeError(f"generator produced an invalid plan: {exc}") from exc
+
+
+def _start_clear_of_people(x: float, y: float, npcs: Sequence[Npc], spine: Rect, clearance: float = 1.0) -> float:
+    """The start x nearest ``x`` along the spine that is ``clearance`` metres from every person on the floor.
+
+    The robot must not start inside an NPC (``world generate --seed 3 --rooms 40`` once did, 4 cm off).
+    """
+    lo, hi = spine[0] + 1.0, spine[2] - 1.0
+    for k in range(0, 2 * int((hi - lo) / 0.25) + 2):
+        cand = round(x + (k + 1) // 2 * 0.25 * (1 if k % 2 else -1), 2)
+        if lo <= cand <= hi and all(math.dist(n.pos, (cand, y)) >= clearance for n in npcs):
+            return cand
+    return x
 
 
 def _start_clear_of_people(x: float, y: float, npcs: Sequence[Npc], spine: Rect, clearance: float = 1.0) -> float:

@@ -98,14 +98,19 @@ def test_resolve_auto_goals() -> None:
 
 
 def test_run_suite_resumes_finished_episodes(tmp_path: Path) -> None:
-    # A finished episode's result.json is reused and not run again (no simulator is started here).
+    # A finished episode's result.json with a matching fingerprint is reused and not run again (no
+    # simulator is started here).
+    from reasonnav.evaluation import episode_fingerprint
+
     out = tmp_path / "bench"
-    rec = _rec("t1", "full", True, 12.0, 3.0)
-    (out / "full" / "t1").mkdir(parents=True)
-    (out / "full" / "t1" / "result.json").write_text(json.dumps(asdict(rec)))
     suite_file = tmp_path / "s.yaml"
     suite_file.write_text("name: s\ntasks:\n  - {id: t1, world: small, goal: '101'}\n")
-    records = run_suite(load_suite(suite_file), ["full"], out_dir=out, progress=False)
+    suite = load_suite(suite_file)
+    rec = _rec("t1", "full", True, 12.0, 3.0)
+    rec.fingerprint = episode_fingerprint(suite.tasks[0], "full", "offline", "small")
+    (out / "full" / "t1").mkdir(parents=True)
+    (out / "full" / "t1" / "result.json").write_text(json.dumps(asdict(rec)))
+    records = run_suite(suite, ["full"], out_dir=out, progress=False)
     assert records == [rec]
 
 
@@ -124,25 +129,28 @@ def test_task_defaults() -> None:
 
 
 def test_small_suite_end_to_end(tmp_path: Path) -> None:
-    # Two real episodes in the small pybullet world: one success, one that cannot succeed (no room 999),
-    # then the tables, the failure causes and the outputs.
+    # Two real episodes in the small pybullet world: one success, one that runs out of time (3 s), and
+    # a task that is refused before it starts (no room 999); then the tables, failure causes, outputs.
     from reasonnav.evaluation import write_outputs
 
     suite_file = tmp_path / "s.yaml"
     suite_file.write_text(
         "name: s\ntasks:\n"
         "  - {id: ok, world: small, goal: '104'}\n"
-        "  - {id: nope, world: small, goal: '999', time_limit: 40}\n"
+        "  - {id: nope, world: small, goal: '104', time_limit: 3}\n"
+        "  - {id: impossible, world: small, goal: '999'}\n"
     )
     out = tmp_path / "bench"
     records = run_suite(load_suite(suite_file), ["full"], out_dir=out, progress=False)
     by_id = {r.task: r for r in records}
     assert by_id["ok"].success and by_id["ok"].shortest and by_id["ok"].shortest > 1.0
     assert by_id["ok"].distance >= by_id["ok"].shortest * 0.8
-    assert not by_id["nope"].success and by_id["nope"].shortest is None
+    assert not by_id["nope"].success
     assert "timeout" in by_id["nope"].causes
+    assert not by_id["impossible"].success and "not in floor plan" in by_id["impossible"].failure_reason
+    assert not (out / "full" / "impossible" / "result.json").exists()  # retried on a rerun
     (row,) = summarise(records)
-    assert row["success_rate"] == 50.0
+    assert row["success_rate"] == pytest.approx(100.0 / 3)
     paths = write_outputs(records, out, plots=True)
     assert "Success Rate" in paths["markdown"].read_text()
     assert paths["success_png"].exists()
@@ -170,7 +178,7 @@ def test_an_episode_that_cannot_start_is_a_recorded_failure_and_the_suite_goes_o
     )
     out = tmp_path / "bench"
     (rec,) = run_suite(load_suite(suite_file), ["full"], out_dir=out, progress=False)
-    assert not rec.success and rec.failure_reason.startswith("error: SimRobotError")
+    assert not rec.success and rec.failure_reason.startswith("error: StartPoseError")
     assert "start (-3.0, -3.0)" in rec.failure_reason and rec.causes == ["error"]
     assert (out / "full" / "wall" / "error.txt").exists()
     assert not (out / "full" / "wall" / "result.json").exists()  # a rerun tries it again
