@@ -156,7 +156,7 @@ def merge_boxes(boxes: list[Box]) -> list[Box]:
 
 
 def replay(
-    events: list[tuple[str, tuple[int, int, int, int]]], array: np.ndarray, fill: int | float
+    events: list[tuple[str, tuple[int, int, int, int]]], array: np.ndarray, fill: int | float, pad: int = 0
 ) -> tuple[np.ndarray, list[Box]]:
     """Apply a history's growth shifts to a cached per-cell array; collect the changed boxes.
 
@@ -164,6 +164,7 @@ def replay(
         events: from :meth:`MapHistory.since`.
         array: a consumer's per-cell result for the older revision (not modified).
         fill: value for cells the grid gained (they are in the returned boxes anyway).
+        pad: cells of padding the consumer's array has around the grid on every side.
 
     Returns:
         (the array, copied, in the newer revision's shape; the changed boxes in its coordinates).
@@ -173,7 +174,7 @@ def replay(
     for kind, p in events:
         if kind == "shift":
             dr, dc, rows, cols = p
-            grown = np.full((rows, cols), fill, dtype=out.dtype)
+            grown = np.full((rows + 2 * pad, cols + 2 * pad), fill, dtype=out.dtype)
             grown[dr : dr + out.shape[0], dc : dc + out.shape[1]] = out
             out = grown
             boxes = [(b[0] + dr, b[1] + dr, b[2] + dc, b[3] + dc) for b in boxes]
