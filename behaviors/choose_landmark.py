@@ -4,7 +4,9 @@ Refreshes the frontiers from the current map, takes a snapshot of the memory ban
 map image, and asks the backend for an index in a future while the tree keeps ticking. An index
 out of range or of a visited landmark is re-asked (bounded) and then replaced by the closest
 unvisited landmark; a BackendError hands the decision to the fallback backend (or the closest
-landmark). Every decision and recovery is logged with its prompt, snapshot JSON and image path.
+landmark). Every decision and recovery is logged with its prompt, snapshot JSON and image path,
+and every decision with its ``source``: ``vlm``, ``offline``, ``closest`` / ``random`` (the
+ablations' baselines) or ``fallback:<baseline>`` with the ``error`` that caused it.
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ from reasonnav.behaviors.base import RobotBehaviour
 from reasonnav.behaviors.maps import decision_map
 from reasonnav.perception.landmarks import Snapshot
 from reasonnav.vlm.base import BackendError
+from reasonnav.vlm.policy import decision_source
 
 
 def refresh_frontiers(robot: Any, bank: Any, min_size: float = 0.5) -> int:
@@ -78,6 +81,7 @@ class ChooseLandmark(RobotBehaviour):
         self._call: PendingCall | None = None
         self._asks = 0
         self._using_fallback = False
+        self._fallback_error = ""
         self.target = ""
 
     def setup(self, **kwargs: Any) -> None:
@@ -91,6 +95,7 @@ class ChooseLandmark(RobotBehaviour):
         self._call = None
         self._asks = 0
         self._using_fallback = False
+        self._fallback_error = ""
         refresh_frontiers(self.robot, self.bank)
         self.snapshot = self.bank.snapshot(self.robot.pose(), self.robot.floor())
         if not self.snapshot.unvisited_indices() and not (self.config.allow_visited and self.snapshot.landmarks):
@@ -144,11 +149,13 @@ class ChooseLandmark(RobotBehaviour):
         except BackendError as exc:
             self.log.write("recovery", leaf=self.name, problem=f"backend error: {exc}",
                            used=getattr(self.fallback, "name", "closest"))
+            self._fallback_error = str(exc)
             if self.fallback is not None and not self._using_fallback:
                 self._using_fallback = True
                 self._ask(self.fallback)
                 return Status.RUNNING
-            return self._commit(closest_unvisited(self.snapshot), "closest (backend failed)", None)
+            return self._commit(closest_unvisited(self.snapshot), "closest (backend failed)", None,
+                                source="fallback:closest", error=str(exc))
         index = choice.index
         n = len(self.snapshot.landmarks)
         ok = isinstance(index, int) and 0 <= index < n
@@ -162,12 +169,22 @@ class ChooseLandmark(RobotBehaviour):
                 return Status.RUNNING
             fixed = closest_unvisited(self.snapshot)
             self.log.write("recovery", leaf=self.name, problem=problem, used="closest", index=fixed)
-            return self._commit(fixed, f"{choice.reasoning}\n[recovery: {problem}; closest used]", choice.record)
+            return self._commit(fixed, f"{choice.reasoning}\n[recovery: {problem}; closest used]", choice.record,
+                                source="fallback:closest", error=problem)
+        if self._using_fallback:
+            return self._commit(index, choice.reasoning, choice.record,
+                                source=f"fallback:{getattr(choice.record, 'backend', 'closest')}",
+                                error=self._fallback_error)
         return self._commit(index, choice.reasoning, choice.record)
 
-    def _commit(self, index: int | None, reasoning: str, record: Any) -> Status:
+    def _commit(self, index: int | None, reasoning: str, record: Any, source: str | None = None,
+                error: str = "") -> Status:
+        """Write the decision; ``source`` (default: from the record) says who made it, ``error`` why not the VLM."""
         if index is None:
             return self.fail("no unvisited landmark")
+        if source is None:
+            source = decision_source(record)
+            error = str(getattr(record, "error", "") or "") if source.startswith("fallback:") else ""
         lm = self.snapshot.landmarks[index]  # type: ignore[union-attr]
         n = int(self.read(keys.DECISIONS, 0) or 0)
         self.bb.set(keys.DECISIONS, n + 1)
@@ -186,6 +203,8 @@ class ChooseLandmark(RobotBehaviour):
             image=self.image_path,
             record=record,
             backend=getattr(record, "backend", "closest") if record is not None else "closest",
+            source=source,
+            error=error,
         )
         self.feedback_message = f"[{index}] {lm.id}"
         return Status.SUCCESS

@@ -14,8 +14,7 @@ from reasonnav.perception.landmarks import DOOR, FRONTIER, Landmark, Snapshot
 from reasonnav.types import Pose2D
 from reasonnav.vlm.base import BackendError
 from reasonnav.vlm.cache import ResponseCache
-from reasonnav.vlm.openai_backend import OpenAIBackend, parse_label, parse_sign
-from reasonnav.vlm.prompts import load_prompt
+from reasonnav.vlm.openai_backend import OpenAIBackend, parse_label, parse_sign, system_prompt
 
 KEY = "sk-test-SECRET-0123456789"
 
@@ -105,7 +104,7 @@ def test_request_shape_and_answer(server):
     assert choice.index == 1
     req = server.requests[0]
     assert req["model"] == "gpt-4.1"
-    assert req["messages"][0] == {"role": "system", "content": load_prompt("system")}
+    assert req["messages"][0] == {"role": "system", "content": system_prompt()}
     user = req["messages"][1]
     assert user["role"] == "user"
     text_part, image_part = user["content"]
@@ -118,7 +117,7 @@ def test_request_shape_and_answer(server):
     assert server.headers[0]["Authorization"] == f"Bearer {KEY}"
     rec = choice.record
     assert rec.tokens_in == 100 and rec.tokens_out == 10 and rec.attempts == 1
-    assert rec.cost_usd == pytest.approx((100 * 2.0 + 10 * 8.0) / 1e6)
+    assert rec.cost_usd == 0.0  # a loopback server is free (list prices: tests/test_vlm_accounting.py)
     assert rec.prompt[1]["content"][1]["image_url"]["url"].startswith("sha256:")
 
 

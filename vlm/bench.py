@@ -10,7 +10,10 @@
   on a random 100-landmark memory bank, with and without an occupancy grid for path distances.
 
 Targets (reasonnav's own): labels exact in >= 98 % of crops up to 2 m and 30 deg; sign rows >= 95 %
-at 1.2-1.5 m; decision latency <= 20 ms median.
+at 1.2-1.5 m; decision latency <= 20 ms median with path distances (the figure episodes use).
+These are ``reasonnav bench reading``. ``reasonnav bench vlm`` (:func:`vlm_main`) drives the
+OpenAI-compatible backend against a server instead (:class:`FaultServer` for a loopback one with
+fault injection).
 """
 
 from __future__ import annotations
@@ -305,41 +308,436 @@ def bench_reading(
     return res
 
 
+#: The offline figures' targets: (result key, description, target, higher is better).
+READING_TARGETS: tuple[tuple[str, str, float, bool], ...] = (
+    ("label_acc_2m_30deg", "labels <= 2 m / 30 deg", 0.98, True),
+    ("sign_row_acc_1.2_1.5m", "sign rows 1.2-1.5 m", 0.95, True),
+    ("decision_grid_median_ms", "decision median, path distances (what episodes use)", 20.0, False),
+)
+
+
+def check_targets(res: dict[str, float], targets: Any, out: TextIO) -> list[str]:
+    """Print each figure against its target (``OK`` / ``BELOW TARGET``); the names below target."""
+    below = []
+    for key, name, goal, higher in targets:
+        value = res[key]
+        ok = value >= goal if higher else value <= goal
+        if higher and goal <= 1.0:
+            text = f"{100 * value:.1f}% (target >= {100 * goal:.0f}%)"
+        else:
+            text = f"{value:.2f} (target {'>=' if higher else '<='} {goal:g})"
+        print(f"  {name}: {text} {'OK' if ok else 'BELOW TARGET'}", file=out)
+        if not ok:
+            below.append(name)
+    return below
+
+
 def run_vlm_bench(out: TextIO = sys.stdout, world_name: str = "hospital") -> dict[str, float]:
-    """Run the reading and decision benchmarks and print a summary.
+    """The offline reader's figures (``reasonnav bench reading``): reading accuracy and decision latency.
 
     Args:
         out: where to print.
         world_name: built-in floor plan whose plates are read.
 
     Returns:
-        The figures (accuracies in 0..1, latencies in milliseconds).
+        The figures (accuracies in 0..1, latencies in milliseconds), plus ``below_target`` (a count).
     """
     res = bench_reading(world_name, out=out)
     res.update(bench_decisions())
     print(
-        "Decision latency on a 100-landmark bank: "
-        f"median {res['decision_euclid_median_ms']:.2f} ms (p95 {res['decision_euclid_p95_ms']:.2f}) Euclidean; "
+        "Offline decision latency on a 100-landmark bank: "
         f"median {res['decision_grid_median_ms']:.2f} ms (p95 {res['decision_grid_p95_ms']:.2f}) with path "
-        "distances on a 40 m grid",
+        "distances on a 40 m grid (as in episodes); "
+        f"median {res['decision_euclid_median_ms']:.2f} ms (p95 {res['decision_euclid_p95_ms']:.2f}) straight-line",
         file=out,
     )
-    targets = [
-        ("labels <= 2 m / 30 deg", res["label_acc_2m_30deg"], 0.98),
-        ("sign rows 1.2-1.5 m", res["sign_row_acc_1.2_1.5m"], 0.95),
-    ]
-    for name, value, goal in targets:
-        print(
-            f"  {name}: {100 * value:.1f}% (target {100 * goal:.0f}%) {'OK' if value >= goal else 'BELOW TARGET'}",
-            file=out,
-        )
-    ok = res["decision_euclid_median_ms"] <= 20.0
-    print(
-        f"  decision median: {res['decision_euclid_median_ms']:.2f} ms (target 20 ms) {'OK' if ok else 'SLOW'}",
-        file=out,
-    )
+    res["below_target"] = float(len(check_targets(res, READING_TARGETS, out)))
     return res
+
+
+def reading_main(argv: list[str]) -> int:
+    """``reasonnav bench reading``: the offline reader's figures; exit 1 with ``--strict`` when below target."""
+    import argparse
+
+    p = argparse.ArgumentParser(
+        prog="reasonnav bench reading",
+        description="The embedded offline backend: label and sign reading accuracy on plates rendered by the "
+        "simulator over distance and angle, and the offline reasoner's decision latency on a 100-landmark bank "
+        "with path distances (the figure episodes use). Figures below target are printed as BELOW TARGET.",
+    )
+    p.add_argument("--world", default="hospital", help="built-in world whose plates are read (default: hospital)")
+    p.add_argument("--strict", action="store_true", help="exit 1 when a figure is below its target")
+    args = p.parse_args(argv)
+    res = run_vlm_bench(out=sys.stdout, world_name=args.world)
+    return 1 if args.strict and res["below_target"] else 0
+
+
+def episode_stop_check(kind: str, out: TextIO = sys.stdout, time_limit: float = 900.0) -> dict[str, Any]:
+    """Run one hospital episode against a server that refuses (``401``) or is not there (``dead``).
+
+    Returns:
+        ``wall_s`` (host seconds from start to result), ``failure_reason`` and the stats line.
+    """
+    import socket
+    import tempfile
+    from pathlib import Path
+
+    from reasonnav.episode import EpisodeConfig, run_episode
+
+    server = None
+    if kind == "401":
+        server = FaultServer(always=401)
+        url = server.url
+    else:  # a port nobody listens on
+        sock = socket.socket()
+        sock.bind(("127.0.0.1", 0))
+        url = f"http://127.0.0.1:{sock.getsockname()[1]}/v1"
+        sock.close()
+    try:
+        with tempfile.TemporaryDirectory() as tmp:
+            t0 = time.perf_counter()
+            res = run_episode(EpisodeConfig(world="hospital", goal="3027", backend="openai", out_dir=Path(tmp),
+                                            time_limit=time_limit, progress=False,
+                                            backend_config={"base_url": url, "model": "bench-model",
+                                                            "api_key": "sk-bench"}))
+            wall = time.perf_counter() - t0
+    finally:
+        if server is not None:
+            server.close()
+    line = res.backend_stats.get("stopped", "")
+    print(f"  {kind} server: episode ended after {wall:.1f} s wall, {res.duration:.1f} s sim: "
+          f"{res.failure_reason[:160]}", file=out)
+    return {"wall_s": wall, "failure_reason": res.failure_reason, "stopped": line}
+
+
+def vlm_main(argv: list[str]) -> int:
+    """``reasonnav bench vlm``: the OpenAI-compatible backend against a server, with the targets checked."""
+    import argparse
+    import logging
+
+    p = argparse.ArgumentParser(
+        prog="reasonnav bench vlm",
+        description="Drive the OpenAI-compatible backend through the five prompts against a chat-completions "
+        "server and print per-call latency, retries, re-asks, fallbacks (failed calls the tree would answer "
+        "otherwise) and tokens. --fault-server RATE starts a loopback server injecting that share of faults "
+        "(429, 500, stalls, malformed answers, broken bodies) and checks the targets: 0 crashes, 0 hangs, every "
+        "call answered or reported, the client's tokens equal to the server's own count. --stop-check also runs "
+        "a hospital episode against a 401 server and a dead port (target: ended with one line in < 30 s wall). "
+        "The offline reader's figures are 'reasonnav bench reading'.",
+    )
+    p.add_argument("--base-url", help="an OpenAI-compatible server, e.g. http://localhost:8000/v1 (key from "
+                   "$OPENAI_API_KEY / $REASONNAV_API_KEY)")
+    p.add_argument("--model", default="bench-model", help="model name to ask for (default: bench-model)")
+    p.add_argument("--fault-server", type=float, metavar="RATE", help="start a loopback fault-injecting server "
+                   "instead of --base-url (e.g. 0.3)")
+    p.add_argument("--calls", type=int, default=1000, help="calls to make (default 1000)")
+    p.add_argument("--timeout", type=float, default=0.5, help="seconds per HTTP request (default 0.5)")
+    p.add_argument("--retries", type=int, default=4, help="retries per request (default 4)")
+    p.add_argument("--seed", type=int, default=0, help="fault sequence seed (default 0)")
+    p.add_argument("--stop-check", action="store_true", help="also time episodes against a 401 and a dead server")
+    p.add_argument("--strict", action="store_true", help="exit 1 when a target is missed")
+    args = p.parse_args(argv)
+    if (args.base_url is None) == (args.fault_server is None):
+        p.error("give exactly one of --base-url URL or --fault-server RATE")
+    if args.calls < 1 or args.timeout <= 0 or args.retries < 0:
+        p.error("--calls must be >= 1, --timeout > 0 and --retries >= 0")
+    if args.fault_server is not None and not 0.0 <= args.fault_server <= 1.0:
+        p.error("--fault-server RATE must be between 0 and 1")
+    logging.getLogger("reasonnav.vlm.openai_backend").setLevel(logging.ERROR)  # a retry line per fault is noise
+    server = FaultServer(args.fault_server, seed=args.seed, stall_s=args.timeout * 2 + 0.2) if args.fault_server \
+        is not None else None
+    url = server.url if server is not None else args.base_url
+    t0 = time.perf_counter()
+    try:
+        res = bench_backend(url, model=args.model, calls=args.calls, timeout=args.timeout, retries=args.retries,
+                            seed=args.seed)
+    finally:
+        if server is not None:
+            server.close()
+    below = []
+    print(f"bench vlm took {time.perf_counter() - t0:.1f} s wall", file=sys.stdout)
+    resolved = res["ok"] + res["failed"] + res["refused"]
+    checks: list[tuple[str, bool, str]] = [
+        ("0 crashes", res["crash"] == 0, str(res["crash"])),
+        ("0 hangs", res["hang"] == 0, str(res["hang"])),
+        ("every call answered or reported", resolved == res["calls"], f"{resolved}/{res['calls']}"),
+    ]
+    if server is not None:
+        print(f"  server: {server.requests} requests, faults {server.faults}, "
+              f"tokens {server.tokens_in} in / {server.tokens_out} out", file=sys.stdout)
+        same = (res["tokens_in"], res["tokens_out"]) == (server.tokens_in, server.tokens_out)
+        checks.append(("tokens equal to the server's own count", same,
+                       f"client {res['tokens_in']}/{res['tokens_out']}, server {server.tokens_in}/{server.tokens_out}"))
+    if args.stop_check:
+        for kind in ("401", "dead"):
+            r = episode_stop_check(kind)
+            one_line = bool(r["stopped"]) and "\n" not in r["stopped"]
+            checks.append((f"{kind} server ends the episode with one line in < 30 s wall",
+                           r["wall_s"] < 30.0 and one_line, f"{r['wall_s']:.1f} s"))
+    for name, ok, value in checks:
+        print(f"  {name}: {value} {'OK' if ok else 'BELOW TARGET'}", file=sys.stdout)
+        if not ok:
+            below.append(name)
+    return 1 if args.strict and below else 0
 
 
 if __name__ == "__main__":  # pragma: no cover
     run_vlm_bench()
+
+
+# ----------------------------------------------------------------------------------------------
+# The OpenAI-compatible backend against a server (bench vlm)
+# ----------------------------------------------------------------------------------------------
+
+#: Faults a :class:`FaultServer` can inject, each with equal share of the fault rate.
+FAULTS: tuple[str, ...] = ("429", "500", "stall", "malformed", "badjson")
+
+
+class FaultServer:
+    """A loopback chat-completions server answering the five prompts, injecting faults on request.
+
+    It answers like a cooperative model (an unvisited landmark index, ``3027; 0.90``, a sign dict,
+    ``2``, a note) and, with probability ``fault_rate`` per request, one of :data:`FAULTS`: HTTP 429
+    (``Retry-After: 0``), HTTP 500, a stall (no answer for ``stall_s`` seconds, then the connection
+    closes), a malformed answer (200, text in no prompt's format) or a broken body (200, not JSON).
+    ``always`` forces one status for every request (e.g. 401 with an OpenAI-style error body).
+
+    It keeps its own count of the tokens it reported in ``usage`` (``tokens_in`` / ``tokens_out``;
+    a prompt token is 4 characters of the request body, a completion token 4 characters of the
+    answer), so a client's accounting can be checked against the server's.
+
+    Args:
+        fault_rate: share of requests that get a fault, 0..1.
+        seed: the fault sequence's seed.
+        stall_s: seconds a stalled request waits before closing.
+        always: an HTTP status returned to every request (None: answer normally).
+    """
+
+    def __init__(self, fault_rate: float = 0.0, seed: int = 0, stall_s: float = 1.5, always: int | None = None) -> None:
+        import json
+        import threading
+        from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
+
+        if not 0.0 <= fault_rate <= 1.0:
+            raise ValueError(f"fault_rate must be in [0, 1], got {fault_rate}")
+        self.fault_rate, self.stall_s, self.always = float(fault_rate), float(stall_s), always
+        self.rng = random.Random(seed)
+        self.lock = threading.Lock()
+        self.requests = 0
+        self.faults: dict[str, int] = {f: 0 for f in FAULTS}
+        self.tokens_in = 0
+        self.tokens_out = 0
+        outer = self
+
+        class Handler(BaseHTTPRequestHandler):
+            protocol_version = "HTTP/1.1"
+
+            def log_message(self, *args: Any) -> None:
+                pass
+
+            def _send(self, status: int, payload: bytes, extra: dict[str, str] | None = None) -> None:
+                self.send_response(status)
+                self.send_header("Content-Type", "application/json")
+                self.send_header("Content-Length", str(len(payload)))
+                for k, v in (extra or {}).items():
+                    self.send_header(k, v)
+                self.end_headers()
+                self.wfile.write(payload)
+
+            def do_POST(self) -> None:  # noqa: N802 - http.server's name
+                raw = self.rfile.read(int(self.headers.get("Content-Length") or 0))
+                with outer.lock:
+                    outer.requests += 1
+                    fault = outer._pick()
+                if outer.always is not None:
+                    msg = {401: "Incorrect API key provided: sk-te***.", 404: "The model does not exist"}.get(
+                        outer.always, f"status {outer.always}")
+                    body = {"error": {"message": msg, "type": "invalid_request_error", "code": None}}
+                    self._send(outer.always, json.dumps(body).encode())
+                    return
+                if fault == "429":
+                    self._send(429, b'{"error": {"message": "Rate limit reached"}}', {"Retry-After": "0"})
+                    return
+                if fault == "500":
+                    self._send(500, b'{"error": {"message": "internal error"}}')
+                    return
+                if fault == "stall":
+                    time.sleep(outer.stall_s)
+                    self.close_connection = True
+                    return
+                if fault == "badjson":
+                    self._send(200, b'{"choices": [ this is not json')
+                    return
+                try:
+                    req = json.loads(raw)
+                    text = "\n".join(
+                        p.get("text", "") if isinstance(p, dict) else str(p)
+                        for m in req.get("messages", []) if m.get("role") == "user"
+                        for p in (m["content"] if isinstance(m["content"], list) else [m["content"]])
+                    )
+                except (ValueError, KeyError, TypeError, AttributeError):
+                    self._send(400, b'{"error": {"message": "bad request body"}}')
+                    return
+                answer = "I would rather not say." if fault == "malformed" else _cooperative_answer(text)
+                t_in, t_out = max(1, len(raw) // 4), max(1, len(answer) // 4)
+                data = {"id": "bench", "object": "chat.completion", "model": req.get("model", ""),
+                        "choices": [{"index": 0, "message": {"role": "assistant", "content": answer},
+                                     "finish_reason": "stop"}],
+                        "usage": {"prompt_tokens": t_in, "completion_tokens": t_out, "total_tokens": t_in + t_out}}
+                payload = json.dumps(data).encode()
+                try:
+                    self._send(200, payload)
+                except OSError:  # the client gave up: these tokens were never delivered
+                    return
+                with outer.lock:
+                    outer.tokens_in += t_in
+                    outer.tokens_out += t_out
+
+        self.httpd = ThreadingHTTPServer(("127.0.0.1", 0), Handler)
+        self.httpd.daemon_threads = True
+        self.thread = threading.Thread(target=self.httpd.serve_forever, daemon=True, name="fault-server")
+        self.thread.start()
+        self.url = f"http://127.0.0.1:{self.httpd.server_address[1]}/v1"
+
+    def _pick(self) -> str:
+        if self.fault_rate and self.rng.random() < self.fault_rate:
+            fault = self.rng.choice(FAULTS)
+            self.faults[fault] += 1
+            return fault
+        return ""
+
+    def close(self) -> None:
+        """Stop serving."""
+        self.httpd.shutdown()
+        self.httpd.server_close()
+
+    def __enter__(self) -> FaultServer:
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.close()
+
+
+def _cooperative_answer(prompt: str) -> str:
+    """What a cooperative model answers to one of the five prompts (for :class:`FaultServer`)."""
+    import json
+    import re
+
+    if "Choose the next landmark" in prompt:
+        body = prompt.rsplit("JSON:", 1)[-1]
+        try:
+            entries = json.loads(body)
+            free = [k for k, v in entries.items() if not str(v.get("name", "")).startswith("Visited")]
+        except (ValueError, AttributeError):
+            free = re.findall(r"\[(\d+)\]", prompt)[:1] or ["0"]
+        return f"The nearest unvisited landmark is a good next step. Chosen landmark: [{free[0] if free else 0}]"
+    if "What is the door number" in prompt:
+        return "3027; 0.90"
+    if "Break down the directions sign" in prompt:
+        return "{'left': ['3001-3012'], 'right': ['3013-3024'], 'forward': [], 'backwards': []}"
+    if "what do you want to ask" in prompt:
+        return "2"
+    if "write a short note" in prompt:
+        return "Note: Go North about 10 m, then East; the room is on the South side."
+    return "I do not know this prompt."
+
+
+def bench_backend(
+    base_url: str,
+    model: str = "bench-model",
+    calls: int = 1000,
+    timeout: float = 0.5,
+    retries: int = 4,
+    backoff: float = 0.02,
+    seed: int = 0,
+    out: TextIO = sys.stdout,
+) -> dict[str, Any]:
+    """Drive :class:`reasonnav.vlm.openai_backend.OpenAIBackend` through ``calls`` calls of the five prompts.
+
+    Every call ends as ``ok`` (answered), ``failed`` (a BackendError with its message: the tree
+    would fall back, and the guard would count it) or ``refused`` (the server refused the request:
+    the episode would stop; the bench stops too). Anything else is a crash; a call running longer
+    than its bound (``(retries + 1) * timeout`` plus backoff plus 5 s) is a hang.
+
+    Returns:
+        Counts, per-kind latency percentiles (ms), retries, re-asks, tokens in / out of the client.
+    """
+    from reasonnav.vlm.base import BackendError
+    from reasonnav.vlm.openai_backend import OpenAIBackend
+    from reasonnav.vlm.policy import BackendRefused
+
+    rng = random.Random(seed)
+    backend = OpenAIBackend(base_url=base_url, model=model, timeout=timeout, max_retries=retries, backoff=backoff,
+                            max_backoff=max(backoff, 0.5), free=True)
+    snap, _ = random_bank(40, seed=seed)
+    image = np.zeros((96, 128, 3), np.uint8)
+    image[30:60, 40:90] = 255
+    map_image = np.full((256, 256, 3), 200, np.uint8)
+    bound = (retries + 1) * timeout + sum(min(backoff * 2**k, 0.5) for k in range(retries)) + 5.0
+    kinds = ("choose_landmark", "read_label", "read_sign", "choose_interaction", "write_note")
+    per_kind: dict[str, list[float]] = {k: [] for k in kinds}
+    outcome = {"ok": 0, "failed": 0, "refused": 0, "crash": 0, "hang": 0}
+    errors: list[str] = []
+    per_call: list[dict[str, Any]] = []
+    for i in range(calls):
+        kind = kinds[i % len(kinds)] if i % 2 else "choose_landmark"  # half the calls are decisions
+        t0 = time.perf_counter()
+        status, rec = "ok", None
+        try:
+            if kind == "choose_landmark":
+                res: Any = backend.choose_landmark("Room 3027", snap, map_image if rng.random() < 0.5 else None)
+            elif kind == "read_label":
+                res = backend.read_label(image)
+            elif kind == "read_sign":
+                res = backend.read_sign(image)
+            elif kind == "choose_interaction":
+                res = backend.choose_interaction("Room 3027", "None")
+            else:
+                res = backend.write_note("Room 3027", "North", None, "Robot: Do you know where Room 3027 is?\n"
+                                         "Person: Go straight ahead, then turn right.")
+            rec = res.record
+        except BackendRefused as exc:
+            status, rec = "refused", getattr(exc, "record", None)
+            errors.append(f"refused: {exc}")
+        except BackendError as exc:
+            status, rec = "failed", getattr(exc, "record", None)
+            errors.append(str(exc))
+        except Exception as exc:  # noqa: BLE001 - a crash is what this bench counts
+            status = "crash"
+            errors.append(f"crash: {type(exc).__name__}: {exc}")
+        dt = time.perf_counter() - t0
+        if dt > bound:
+            outcome["hang"] += 1
+        outcome[status] += 1
+        per_kind[kind].append(dt * 1000.0)
+        answers = len(getattr(rec, "response", []) or [])
+        per_call.append({"kind": kind, "status": status, "ms": dt * 1000.0, "attempts": getattr(rec, "attempts", 0),
+                         "reasks": max(0, answers - 1), "tokens_in": getattr(rec, "tokens_in", None)})
+        if status == "refused":
+            break
+    totals = backend.usage_totals()
+    res_out: dict[str, Any] = {"calls": len(per_call), **outcome, "retries": totals["retries"],
+                               "reasks": totals["reasks"], "requests": totals["requests"],
+                               "tokens_in": totals["tokens_in"], "tokens_out": totals["tokens_out"],
+                               "hang_bound_s": bound, "errors": errors}
+    print(f"OpenAI-compatible backend against {base_url} (model {model}): {len(per_call)} calls, "
+          f"timeout {timeout:g} s, {retries} retries, backoff {backoff:g} s", file=out)
+    print("  kind                calls   p50 ms   p95 ms   max ms  attempts  re-asks  fallbacks", file=out)
+    for kind in kinds:
+        lat = per_kind[kind]
+        mine = [c for c in per_call if c["kind"] == kind]
+        if lat:
+            print(f"  {kind:18s} {len(lat):6d} {_pct(lat, 50):8.1f} {_pct(lat, 95):8.1f} {max(lat):8.1f} "
+                  f"{sum(c['attempts'] or 0 for c in mine):9d} {sum(c['reasks'] for c in mine):8d} "
+                  f"{sum(c['status'] == 'failed' for c in mine):10d}", file=out)
+        res_out[f"{kind}_p50_ms"] = _pct(lat, 50)
+        res_out[f"{kind}_p95_ms"] = _pct(lat, 95)
+    print(f"  outcomes: {outcome['ok']} answered, {outcome['failed']} failed and reported (the tree falls back), "
+          f"{outcome['refused']} refused, {outcome['crash']} crashes, {outcome['hang']} hangs (> {bound:.1f} s)",
+          file=out)
+    print(f"  {totals['requests']} HTTP requests, {totals['retries']} retries, {totals['reasks']} re-asks, "
+          f"tokens {totals['tokens_in']} in / {totals['tokens_out']} out (client's sum of every response's usage)",
+          file=out)
+    for e in dict.fromkeys(errors[:5]):
+        print(f"  reported: {e[:200]}", file=out)
+    return res_out

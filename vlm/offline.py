@@ -19,7 +19,7 @@ import numpy as np
 
 from reasonnav.perception.landmarks import Snapshot
 from reasonnav.types import OccupancyGrid, Pose2D
-from reasonnav.vlm import dialogue, ocr
+from reasonnav.vlm import dialogue, ocr, world_text
 from reasonnav.vlm.base import (
     BackendError,
     CallRecord,
@@ -75,6 +75,8 @@ class OfflineBackend:
     ) -> Choice:
         """Prompt 1 by symbolic reasoning (positions used; ``map_image`` / ``use_json`` do not change it).
 
+        World text reaches the reasoner only through :func:`reasonnav.vlm.world_text.offline_snapshot`.
+
         Raises:
             BackendError: no unvisited landmark in the snapshot.
         """
@@ -82,7 +84,9 @@ class OfflineBackend:
         prompt = f"target={target!r}; landmarks={len(snapshot.landmarks)}; floor={snapshot.floor}"
         with self._lock:
             try:
-                decision = self.reasoner.choose(target, snapshot)
+                # World text as data: sign rows that are not a room number / range and labels
+                # that are not room numbers never reach the rules (reasonnav.vlm.world_text).
+                decision = self.reasoner.choose(target, world_text.offline_snapshot(snapshot))
             except ReasonerError as exc:
                 raise BackendError(f"offline choose_landmark: {exc}") from exc
         rec = self._record("choose_landmark", prompt, decision.reasoning, t0)
