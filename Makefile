@@ -14,12 +14,12 @@ DEBS   := espeak-ng libespeak-ng1 graphviz alsa-utils
 export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 export ROS_DOMAIN_ID ?= 57
 
-.PHONY: demo test test-all bench lint setup system clean
+.PHONY: demo test test-all bench lint setup system browser clean
 
 demo: $(STAMP)
 	$(BIN)/reasonnav run --world hospital --goal 3027
 
-test: $(STAMP)
+test: $(STAMP) browser
 	$(BIN)/python -m pytest
 
 test-all: $(STAMP)
@@ -34,6 +34,15 @@ lint: $(STAMP)
 	$(BIN)/ruff check .
 
 setup: $(STAMP)
+
+# Headless Chromium for the report page test (tests/test_report.py): installed when missing and installable.
+browser:
+	@command -v chromium >/dev/null 2>&1 && exit 0; \
+	if [ "$$(id -u)" = 0 ]; then SUDO=""; elif command -v sudo >/dev/null 2>&1; then SUDO="sudo -n"; else \
+	  echo "note: cannot install chromium (not root, no sudo); the report's browser test will be skipped"; exit 0; fi; \
+	echo "installing Debian package: chromium"; \
+	($$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq chromium >/dev/null) \
+	  || echo "note: could not install chromium; the report's browser test will be skipped"
 
 system:
 	@missing=""; for p in $(DEBS); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \

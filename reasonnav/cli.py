@@ -18,6 +18,8 @@ EPILOG = """examples:
   reasonnav suite validate my_suite.yaml            check every task before running it
   reasonnav world generate --seed 3 --rooms 200 --floors 2 --out big.yaml
   reasonnav tree --out out/tree                       print the behaviour tree, write dot/svg/png
+  reasonnav run --goal 3027 --record bag --view       record a ROS 2 bag and watch live in Foxglove
+  reasonnav report runs/hospital-3027-full-s0         one HTML page: map, decisions, what was read
   reasonnav bench nav                                 planner / frontier / sim speed ratios
   reasonnav bench episodes --suite hospital           the paper's tables
 """
@@ -191,15 +193,38 @@ def _cmd_run(args: argparse.Namespace) -> int:
         kwargs["owl_model"] = _owl_model(args.owl_model)
     if args.backend == "openai":
         kwargs["backend_config"] = _openai_config(args)
+    kwargs["record"] = args.record  # ROS 2 bag / live Foxglove view (reasonnav.record, reasonnav.live)
+    kwargs["view_port"] = args.view_port if args.view else None
     cfg = EpisodeConfig(**kwargs)
+    if args.view:
+        print(f"live view: open Foxglove, Open connection -> Foxglove WebSocket -> ws://127.0.0.1:{args.view_port}",
+              flush=True)
     res = run_episode(cfg, on_progress=None if args.quiet else _progress)
     verdict = "SUCCESS" if res.success else f"FAILURE ({res.failure_reason})"
     print(
         f"{verdict}: duration {res.duration:.1f} s, distance {res.distance:.1f} m, {res.decisions} decisions, "
         f"{res.vlm_calls} backend calls, wall {res.wall_time:.1f} s (sim/wall {res.sim_wall_ratio:.1f}x)"
     )
+    _recording_lines(res.recording)
     print(f"log: {res.log_path}\nmap: {res.map_png}")
     return 0 if res.success else 1
+
+
+def _recording_lines(rec: dict[str, object]) -> None:
+    """Say where the bag is, what it cost, and any recording error (never silently degraded)."""
+    if not rec:
+        return
+    if rec.get("bag"):
+        print(f"bag: {rec['bag']} ({rec['messages']} messages, recording {rec['cpu_s']} s CPU; "
+              f"reasonnav report {Path(str(rec['bag'])).parent} for the page)")
+    for err in rec.get("errors") or []:  # type: ignore[attr-defined]
+        print(f"reasonnav: warning: recording: {err}", file=sys.stderr)
+
+
+def _cmd_report(args: argparse.Namespace, rest: list[str]) -> int:
+    from reasonnav.report import main as report_main
+
+    return int(report_main(rest))
 
 
 def _openai_config(args: argparse.Namespace) -> dict[str, object]:
@@ -335,6 +360,12 @@ def build_parser() -> argparse.ArgumentParser:
                    help="dialogue channel: text, or real TTS + STT (needs a vosk model)")
     r.add_argument("--out", help="episode folder (JSONL log, map pictures)")
     r.add_argument("--quiet", action="store_true", help="no progress lines")
+    r.add_argument("--record", default="none", choices=["none", "bag", "failures"],
+                   help="record a ROS 2 bag (MCAP) of the episode in OUT/bag: camera, scan, map, odom, landmarks, "
+                   "decisions, speech, tree state; 'failures' keeps it only when the episode fails (default: none)")
+    r.add_argument("--view", action="store_true", help="serve the same streams live to Foxglove (WebSocket on "
+                   "127.0.0.1, see docs/recording.md)")
+    r.add_argument("--view-port", type=int, default=8765, help="port of the --view server (default: 8765)")
     r.set_defaults(func=_cmd_run)
 
     e = sub.add_parser("explore", help="closest-frontier exploration of a simulated floor",
@@ -378,6 +409,10 @@ def build_parser() -> argparse.ArgumentParser:
     sv.add_argument("suite", help="suite YAML file or built-in suite name")
     sv.add_argument("--strict", action="store_true", help="treat warnings as errors")
     sv.set_defaults(func=_cmd_suite_validate)
+
+    rp = sub.add_parser("report", help="one HTML page for an episode folder (see: reasonnav report --help)",
+                        add_help=False)
+    rp.set_defaults(func=_cmd_report, passthrough=True)
 
     t = sub.add_parser("tree", help="print the behaviour tree and write dot / svg / png")
     t.add_argument("--out", help="folder for reasonnav_tree.dot/.svg/.png")

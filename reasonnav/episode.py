@@ -101,6 +101,9 @@ class EpisodeConfig:
         use_directory: look staff names up in the building directory first (modelled latency).
         goal_floor: the goal's floor when the room number does not tell it.
         backend_config: extra keyword arguments for the backend.
+        record: ``none``, ``bag`` (a ROS 2 bag in ``out_dir/bag``) or ``failures`` (kept only when the
+            episode failed); see :mod:`reasonnav.record`.
+        view_port: serve the same streams live to Foxglove on this loopback port (None: no live view).
     """
 
     world: str = "hospital"
@@ -121,6 +124,8 @@ class EpisodeConfig:
     goal_floor: int | None = None
     backend_config: dict[str, Any] = field(default_factory=dict)
     owl_model: str | None = None
+    record: str = "none"
+    view_port: int | None = None
 
     def __post_init__(self) -> None:
         self.out_dir = Path(self.out_dir)
@@ -130,6 +135,8 @@ class EpisodeConfig:
             raise EpisodeConfigError(f"detector must be 'default', 'ideal' or 'owl', got {self.detector!r}")
         if self.detector == "owl" and not self.owl_model:
             raise EpisodeConfigError("detector 'owl' needs owl_model: a local OWL-ViT/OWLv2 checkpoint folder")
+        if self.record not in ("none", "bag", "failures"):
+            raise EpisodeConfigError(f"record must be 'none', 'bag' or 'failures', got {self.record!r}")
         if self.speech not in ("text", "audio"):
             raise EpisodeConfigError(f"speech must be 'text' or 'audio', got {self.speech!r}")
         if not (isinstance(self.time_limit, int | float) and math.isfinite(self.time_limit) and self.time_limit > 0):
@@ -165,6 +172,7 @@ class EpisodeResult:
         sim_wall_ratio: robot seconds per host second.
         trajectory: (x, y) robot positions (map frame, ~1 Hz).
         final_floor: the floor the robot ended on.
+        recording: the bag and what it cost (:func:`reasonnav.record.finish_recording`); {} when none.
     """
 
     success: bool
@@ -181,6 +189,7 @@ class EpisodeResult:
     sim_wall_ratio: float
     trajectory: list[tuple[float, float]] = field(default_factory=list)
     final_floor: int = 0
+    recording: dict[str, Any] = field(default_factory=dict)
 
 
 class AudioChannelRobot:
@@ -464,9 +473,15 @@ def run_episode(cfg: EpisodeConfig, on_progress: Callable[[str], None] | None = 
     bb, bank, trajectory = agent.blackboard, agent.bank, agent.trajectory
     t0 = robot.clock()
     state = {"next_pose": t0, "next_progress": t0}
+    from reasonnav.record import finish_recording, open_recorder
+
+    recorder = open_recorder(cfg.record, cfg.out_dir, robot, bank=bank, log=log, root=agent.root,
+                             truth=sim_robot.truth_pose, view_port=cfg.view_port)
 
     def on_step(r: TreeRunner) -> None:
         now = robot.clock()
+        if recorder is not None:
+            recorder.step()
         if now >= state["next_pose"]:
             state["next_pose"] = now + 1.0
             pose = robot.pose()
@@ -512,6 +527,7 @@ def run_episode(cfg: EpisodeConfig, on_progress: Callable[[str], None] | None = 
     log.write("episode_end", success=success, duration=result.duration, distance=result.distance,
               decisions=result.decisions, vlm_calls=result.vlm_calls, failure_reason=result.failure_reason,
               wall_time=result.wall_time, goal_room=bb.get(keys.GOAL_ROOM), floor=robot.floor())
+    result.recording = finish_recording(recorder, cfg.record, success, cfg.out_dir, log)
     log.close()
     robot.close()
     return result

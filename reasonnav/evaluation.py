@@ -438,6 +438,7 @@ def run_one(task: Task, ablation: str, backend: str, out_dir: Path, suite_name: 
         time_limit=task.time_limit,
         out_dir=attempt_dir,
         progress=False,
+        record="failures",  # a ROS 2 bag of every failed episode (reasonnav.record)
     )
     if task.start:
         from reasonnav.sim.floorplan import Start
@@ -1120,6 +1121,9 @@ def write_outputs(records: list[EpisodeRecord], out_dir: Path, plots: bool = Tru
             f.write(json.dumps(asdict(r)) + "\n")
     if plots and rows:
         paths.update(_plots(records, rows, out_dir))
+    from reasonnav.report import write_suite_report
+
+    paths["html"] = write_suite_report(records, out_dir)  # index.html: tables, plots, a page per episode
     return paths
 
 

@@ -44,6 +44,9 @@ def build_ros_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="runs/ros", help="folder for the JSONL log (default: runs/ros)")
     p.add_argument("--domain-id", type=int, default=None, help="ROS_DOMAIN_ID (default: the environment's)")
     p.add_argument("--localhost", action="store_true", help="ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST")
+    p.add_argument("--record", default="none", choices=["none", "bag", "failures"],
+                   help="record the episode as a ROS 2 bag (MCAP) in OUT/bag with the same topics as a simulated "
+                        "episode (no ground truth); 'failures' keeps it only when the episode fails (default: none)")
     p.add_argument("--speech", default=None, choices=["topic", "local"],
                    help="topic: a speech node's say/heard topics; local: this machine's loudspeaker (espeak-ng, "
                         "aplay) and microphone (arecord, a Vosk model in REASONNAV_VOSK_MODEL, device in "
@@ -93,11 +96,13 @@ def _local_speech() -> Any:
 
 
 def run_agent(robot: Any, goal: str | None, backend_name: str, detector: Any, time_limit: float, tick: float,
-              out_dir: Path, stop: dict[str, bool] | None = None) -> dict[str, Any]:
+              out_dir: Path, stop: dict[str, bool] | None = None, record: str = "none") -> dict[str, Any]:
     """Tick the ReasonNav tree against ``robot`` until success, failure, the limit or ``stop['flag']``.
 
     The agent is :func:`reasonnav.episode.build_agent`'s, as in a simulated episode; once per robot
-    second the pose is logged and the memory bank and the tree status are published.
+    second the pose is logged and the memory bank and the tree status are published. ``record``
+    (``none`` / ``bag`` / ``failures``) writes a ROS 2 bag of the episode to ``out_dir/bag``
+    (:mod:`reasonnav.record`).
 
     Returns:
         ``{success, duration, decisions, failure_reason, log}``.
@@ -119,8 +124,13 @@ def run_agent(robot: Any, goal: str | None, backend_name: str, detector: Any, ti
               backend=backend_name, transport="ros2")
     t0 = robot.clock()
     state = {"next": t0}
+    from reasonnav.record import finish_recording, open_recorder
+
+    recorder = open_recorder(record, out_dir, robot, bank=agent.bank, log=log, root=agent.root)
 
     def on_step(r: Any) -> None:
+        if recorder is not None:
+            recorder.step()
         now = robot.clock()
         if now >= state["next"]:
             state["next"] = now + 1.0
@@ -141,6 +151,9 @@ def run_agent(robot: Any, goal: str | None, backend_name: str, detector: Any, ti
               "decisions": int(agent.blackboard.get(keys.DECISIONS) or 0),
               "failure_reason": "" if success else failure, "log": str(out_dir / "episode.jsonl")}
     log.write("episode_end", **result)
+    recording = finish_recording(recorder, record, success, out_dir, log)
+    if recording.get("bag"):
+        result["bag"] = recording["bag"]
     log.close()
     return result
 
@@ -186,7 +199,8 @@ def main_ros(argv: list[str] | None = None) -> int:
         wall0 = time.monotonic()
         robot.wait_for_topics(timeout=args.wait)
         print(f"reasonnav ros: topics up after {time.monotonic() - wall0:.1f} s; goal {args.goal!r}", flush=True)
-        result = run_agent(robot, args.goal, args.backend, detector, args.time_limit, args.tick, Path(args.out), stop)
+        result = run_agent(robot, args.goal, args.backend, detector, args.time_limit, args.tick, Path(args.out), stop,
+                           record=args.record)
         print("reasonnav ros: " + json.dumps(result), flush=True)
         return 0 if result["success"] else 1
     finally:
