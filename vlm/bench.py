@@ -450,7 +450,7 @@ def vlm_main(argv: list[str]) -> int:
     t0 = time.perf_counter()
     try:
         res = bench_backend(url, model=args.model, calls=args.calls, timeout=args.timeout, retries=args.retries,
-                            seed=args.seed)
+                            seed=args.seed, out=sys.stdout)
     finally:
         if server is not None:
             server.close()
@@ -470,7 +470,7 @@ def vlm_main(argv: list[str]) -> int:
                        f"client {res['tokens_in']}/{res['tokens_out']}, server {server.tokens_in}/{server.tokens_out}"))
     if args.stop_check:
         for kind in ("401", "dead"):
-            r = episode_stop_check(kind)
+            r = episode_stop_check(kind, out=sys.stdout)
             one_line = bool(r["stopped"]) and "\n" not in r["stopped"]
             checks.append((f"{kind} server ends the episode with one line in < 30 s wall",
                            r["wall_s"] < 30.0 and one_line, f"{r['wall_s']:.1f} s"))
