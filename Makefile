@@ -28,7 +28,8 @@ test-all: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/reasonnav bench nav
 	$(BIN)/reasonnav bench perception
-	$(BIN)/reasonnav bench vlm
+	$(BIN)/reasonnav bench reading
+	$(BIN)/reasonnav bench vlm --fault-server 0.3 --calls 1000
 
 lint: $(STAMP)
 	$(BIN)/ruff check .

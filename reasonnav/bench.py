@@ -97,16 +97,15 @@ def _bench_perception(argv: list[str]) -> int:
 
 
 def _bench_vlm(argv: list[str]) -> int:
-    p = argparse.ArgumentParser(
-        prog="reasonnav bench vlm",
-        description="Offline reading accuracy on label and sign crops rendered by the simulator over distance and "
-        "angle, and offline decision latency on a 100-landmark memory bank.",
-    )
-    p.parse_args(argv)
-    from reasonnav.vlm.bench import run_vlm_bench
+    from reasonnav.vlm.bench import vlm_main
 
-    run_vlm_bench(out=sys.stdout)
-    return 0
+    return vlm_main(argv)
+
+
+def _bench_reading(argv: list[str]) -> int:
+    from reasonnav.vlm.bench import reading_main
+
+    return reading_main(argv)
 
 
 def _bench_episodes(argv: list[str]) -> int:
@@ -115,17 +114,19 @@ def _bench_episodes(argv: list[str]) -> int:
     return int(eval_main(argv))
 
 
-BENCHES = {"nav": _bench_nav, "perception": _bench_perception, "vlm": _bench_vlm, "episodes": _bench_episodes}
+BENCHES = {"nav": _bench_nav, "perception": _bench_perception, "reading": _bench_reading, "vlm": _bench_vlm,
+           "episodes": _bench_episodes}
 
 
 def main(argv: list[str] | None = None) -> int:
     """Dispatch ``reasonnav bench WHAT [options]``."""
     argv = list(sys.argv[1:] if argv is None else argv)
     if not argv or argv[0] in ("-h", "--help") or argv[0] not in BENCHES:
-        print("usage: reasonnav bench {nav,perception,vlm,episodes} [options]\n")
+        print("usage: reasonnav bench {nav,perception,reading,vlm,episodes} [options]\n")
         print("  nav          planner vs pyastar2d, frontier extraction, sim/wall ratio, peak memory")
         print("  perception   detection precision/recall per label, landmark position error")
-        print("  vlm          offline label/sign reading accuracy, decision latency")
+        print("  reading      offline label/sign reading accuracy, offline decision latency")
+        print("  vlm          the OpenAI-compatible backend against a server (--base-url URL or --fault-server RATE)")
         print("  episodes     the paper's tables over task suites and ablations")
         print("\nrun 'reasonnav bench WHAT --help' for the options of each.")
         return 0 if (not argv or argv[0] in ("-h", "--help")) else 2

@@ -199,15 +199,32 @@ def _cmd_run(args: argparse.Namespace) -> int:
     if args.view:
         print(f"live view: open Foxglove, Open connection -> Foxglove WebSocket -> ws://127.0.0.1:{args.view_port}",
               flush=True)
-    res = run_episode(cfg, on_progress=None if args.quiet else _progress)
+    res = run_episode(cfg, on_progress=None if args.quiet else _progress, on_warning=_warning)
     verdict = "SUCCESS" if res.success else f"FAILURE ({res.failure_reason})"
     print(
         f"{verdict}: duration {res.duration:.1f} s, distance {res.distance:.1f} m, {res.decisions} decisions, "
         f"{res.vlm_calls} backend calls, wall {res.wall_time:.1f} s (sim/wall {res.sim_wall_ratio:.1f}x)"
     )
     _recording_lines(res.recording)
-    print(f"log: {res.log_path}\nmap: {res.map_png}")
-    return 0 if res.success else 1
+    return _backend_verdict(res)
+
+
+def _warning(line: str) -> None:
+    print(f"reasonnav: warning: {line}", file=sys.stderr, flush=True)
+
+
+def _backend_verdict(res: object) -> int:
+    """Print the backend summary and the log paths; the exit code (3: the backend stopped the episode)."""
+    from reasonnav.vlm.policy import EXIT_BACKEND, format_stats
+
+    stats = dict(getattr(res, "backend_stats", {}) or {})
+    if stats:
+        print(format_stats(stats, stats.get("decision_sources")))
+    print(f"log: {res.log_path}\nmap: {res.map_png}")  # type: ignore[attr-defined]
+    if stats.get("stopped"):
+        print(f"reasonnav: error: {stats['stopped']}", file=sys.stderr)
+        return EXIT_BACKEND
+    return 0 if res.success else 1  # type: ignore[attr-defined]
 
 
 def _recording_lines(rec: dict[str, object]) -> None:
@@ -231,7 +248,16 @@ def _openai_config(args: argparse.Namespace) -> dict[str, object]:
     """Server, model and record/replay settings for the OpenAI-compatible backend (key from the env)."""
     import os
 
-    base_url = args.base_url or os.environ.get("REASONNAV_BASE_URL") or "https://api.openai.com/v1"
+    file_cfg: dict[str, object] = {}
+    if getattr(args, "vlm_config", None):
+        from reasonnav.vlm.openai_backend import load_vlm_config
+
+        try:
+            file_cfg = load_vlm_config(args.vlm_config)
+        except ValueError as exc:
+            raise CliError(str(exc)) from None
+    base_url = (args.base_url or os.environ.get("REASONNAV_BASE_URL") or str(file_cfg.get("base_url") or "")
+                or "https://api.openai.com/v1")
     check_base_url(base_url, allow_insecure=bool(getattr(args, "allow_insecure_http", False)))
     has_key = bool(os.environ.get("OPENAI_API_KEY") or os.environ.get("REASONNAV_API_KEY"))
     replaying = args.vlm_cache and args.vlm_cache_mode == "replay"
@@ -241,10 +267,28 @@ def _openai_config(args: argparse.Namespace) -> dict[str, object]:
             "at a local OpenAI-compatible server (vLLM, Ollama, llama.cpp), or replay a recording with "
             "--vlm-cache FILE --vlm-cache-mode replay"
         )
-    cfg: dict[str, object] = {"base_url": base_url, "model": args.model or os.environ.get("REASONNAV_MODEL", "gpt-4.1")}
+    cfg: dict[str, object] = dict(file_cfg)
+    cfg["base_url"] = base_url
+    cfg["model"] = args.model or file_cfg.get("model") or os.environ.get("REASONNAV_MODEL", "gpt-4.1")
     if args.vlm_cache:
         cfg["cache_path"] = args.vlm_cache
         cfg["cache_mode"] = args.vlm_cache_mode
+    for flag, key in (("vlm_timeout", "timeout"), ("vlm_retries", "max_retries"), ("temperature", "temperature"),
+                      ("max_consecutive_failures", "max_consecutive_failures")):
+        value = getattr(args, flag, None)
+        if value is not None:
+            cfg[key] = None if flag == "temperature" and value == "default" else value
+    if isinstance(cfg.get("temperature"), str) and cfg["temperature"] not in ("auto", "default"):
+        try:
+            cfg["temperature"] = float(str(cfg["temperature"]))
+        except ValueError:
+            raise CliError(f"--temperature must be a number, 'auto' or 'default', got {cfg['temperature']!r}") from None
+    if cfg.get("temperature") == "default":
+        cfg["temperature"] = None
+    if "timeout" in cfg and not float(cfg["timeout"]) > 0:  # type: ignore[arg-type]
+        raise CliError(f"--vlm-timeout must be > 0 seconds, got {cfg['timeout']!r}")
+    if "max_retries" in cfg and int(cfg["max_retries"]) < 0:  # type: ignore[call-overload]
+        raise CliError(f"--vlm-retries must be >= 0, got {cfg['max_retries']!r}")
     return cfg
 
 
@@ -348,6 +392,15 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--vlm-cache", help="JSONL file recording the VLM's answers (replay it offline later)")
     r.add_argument("--vlm-cache-mode", default="record", choices=["record", "replay"],
                    help="record answers to --vlm-cache, or replay them without a server (default: record)")
+    r.add_argument("--vlm-config", metavar="FILE", help="YAML/JSON settings for --backend openai: base_url, model, "
+                   "timeout, retries, temperature, max_tokens, token_param, prices, free, max_consecutive_failures "
+                   "(docs/vlm.md); flags override it")
+    r.add_argument("--vlm-timeout", type=float, metavar="S", help="seconds per HTTP request (default 60)")
+    r.add_argument("--vlm-retries", type=int, metavar="N", help="retries per request on 429/5xx/timeouts (default 4)")
+    r.add_argument("--temperature", metavar="T", help="sampling temperature, or 'default' to send none (default: 0, "
+                   "none for reasoning models)")
+    r.add_argument("--max-consecutive-failures", type=int, metavar="N", help="failed backend calls in a row that end "
+                   "the episode as 'backend unavailable' (default 3; 0: never)")
     r.add_argument("--seed", type=int, default=0, help="seed for noise, detector errors and NPC wording")
     r.add_argument("--time-limit", type=float, default=900.0, help="simulated seconds (default: 900, the paper's)")
     r.add_argument("--detector", default="default", choices=["default", "ideal", "owl"],

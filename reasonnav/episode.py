@@ -29,6 +29,7 @@ from reasonnav.behaviors.update_goal import floor_of_room
 from reasonnav.eplog import EpisodeLog
 from reasonnav.labels import parse_label
 from reasonnav.trees.config import ABLATIONS, TreeConfig
+from reasonnav.vlm.policy import episode_backend_stats
 
 if TYPE_CHECKING:
     from reasonnav.behaviors.episode_guard import EpisodeGuard
@@ -163,8 +164,8 @@ class EpisodeResult:
         distance: metres driven (simulator truth).
         decisions: landmark decisions made.
         vlm_calls: backend calls made.
-        tokens: prompt + completion tokens reported by the backend.
-        cost: USD reported by the backend.
+        tokens: prompt + completion tokens reported by the server over every HTTP response.
+        cost: USD for those tokens; None when the model's price is unknown (0 for local backends).
         failure_reason: "" on success; "timeout", "no task", "error: ..." otherwise.
         log_path: the JSONL log.
         map_png: the final map picture.
@@ -173,6 +174,8 @@ class EpisodeResult:
         trajectory: (x, y) robot positions (map frame, ~1 Hz).
         final_floor: the floor the robot ended on.
         recording: the bag and what it cost (:func:`reasonnav.record.finish_recording`); {} when none.
+        backend_stats: calls, fallbacks, retries, re-asks, tokens in / out, cost, decisions by source
+            (:func:`reasonnav.vlm.policy.episode_backend_stats`).
     """
 
     success: bool
@@ -181,7 +184,7 @@ class EpisodeResult:
     decisions: int
     vlm_calls: int
     tokens: int
-    cost: float
+    cost: float | None
     failure_reason: str
     log_path: Path
     map_png: Path | None
@@ -190,6 +193,7 @@ class EpisodeResult:
     trajectory: list[tuple[float, float]] = field(default_factory=list)
     final_floor: int = 0
     recording: dict[str, Any] = field(default_factory=dict)
+    backend_stats: dict[str, Any] = field(default_factory=dict)
 
 
 class AudioChannelRobot:
@@ -300,13 +304,15 @@ class Agent:
 def make_backends(name: str, config: dict[str, Any] | None = None) -> tuple[Any, Any]:
     """The decision backend ``name`` and its fallback (``closest``; None when ``name`` is ``closest``).
 
+    The backend is wrapped in the failure policy (:class:`reasonnav.vlm.policy.GuardedBackend`:
+    visible fallbacks, refused requests and repeated failures end the episode, accounting).
+
     Raises:
         ValueError: an unknown backend name or bad backend settings (from ``reasonnav.vlm.factory``).
     """
-    from reasonnav.vlm.factory import make_backend
+    from reasonnav.vlm.policy import guard_backends
 
-    backend = make_backend(name, **dict(config or {}))
-    return backend, (make_backend("closest") if name != "closest" else None)
+    return guard_backends(name, config)
 
 
 def build_agent(
@@ -403,22 +409,29 @@ def _start_of(cfg: EpisodeConfig, plan: Any) -> Any:
     raise EpisodeConfigError(f"start must be a Start, a dict with x/y[/yaw/floor] or None, got {s!r}")
 
 
-def _backend_stats(log: EpisodeLog) -> tuple[int, float]:
-    tokens, cost = 0, 0.0
-    for rec in log.records:
-        r = rec.get("record")
-        if isinstance(r, dict):
-            tokens += int(r.get("tokens_in") or 0) + int(r.get("tokens_out") or 0)
-            cost += float(r.get("cost_usd") or 0.0)
-    return tokens, cost
+def _watch_backend(backend: Any, log: EpisodeLog, on_warning: Callable[[str], None] | None) -> None:
+    """Report the backend's first fallback at once: a ``warning`` log record and ``on_warning``."""
+    from reasonnav.vlm.policy import GuardedBackend
+
+    if not isinstance(backend, GuardedBackend):
+        return
+
+    def warn(line: str) -> None:
+        log.write("warning", warning=line)
+        if on_warning is not None:
+            on_warning(line)
+
+    backend.on_warning = warn
 
 
-def run_episode(cfg: EpisodeConfig, on_progress: Callable[[str], None] | None = None) -> EpisodeResult:
+def run_episode(cfg: EpisodeConfig, on_progress: Callable[[str], None] | None = None,
+                on_warning: Callable[[str], None] | None = None) -> EpisodeResult:
     """Run one episode in the simulator.
 
     Args:
         cfg: the episode.
         on_progress: called with a progress line (sim time, distance, skill, landmark) every ~5 s.
+        on_warning: called with one line at the first backend fallback (also logged as ``warning``).
 
     Returns:
         The result (a failure is a result, not an exception).
@@ -459,6 +472,7 @@ def run_episode(cfg: EpisodeConfig, on_progress: Callable[[str], None] | None = 
               floor=robot.floor(), backend=getattr(backend, "name", cfg.effective_backend), ablation=cfg.ablation,
               seed=cfg.seed, time_limit=cfg.time_limit, decision_latency=cfg.decision_latency, detector=cfg.detector,
               speech=cfg.speech)
+    _watch_backend(backend, log, on_warning)
 
     # Names: ask the building directory first (a modelled query, counted in the duration).
     if goal is not None and goal_room is None and cfg.use_directory:
@@ -499,11 +513,15 @@ def run_episode(cfg: EpisodeConfig, on_progress: Callable[[str], None] | None = 
     # The guard ends the episode at the limit; the margin only stops a stuck loop.
     status, failure = agent.run(max_time=cfg.time_limit + 30.0, on_step=on_step)
     success = agent.succeeded(status)
+    if getattr(backend, "stopped", None) is not None:  # refused / unavailable: not a navigation failure
+        success, failure = False, str(backend.stopped)
     if not success and not failure:
         failure = agent.guard.reason or ("no task" if bb.get(keys.GOAL_ROOM) is None and goal is None else "timeout")
     duration = robot.clock() - t0
     wall = time.perf_counter() - wall0
-    tokens, cost = _backend_stats(log)
+    backend_stats = episode_backend_stats(backend, log.records)
+    tokens = int(backend_stats.get("tokens_in", 0)) + int(backend_stats.get("tokens_out", 0))
+    cost = backend_stats.get("cost_usd")
     map_png = _final_map(robot, bank, trajectory, cfg.out_dir)
     result = EpisodeResult(
         success=success,
@@ -520,13 +538,15 @@ def run_episode(cfg: EpisodeConfig, on_progress: Callable[[str], None] | None = 
         sim_wall_ratio=round(duration / wall, 3) if wall > 0 else 0.0,
         trajectory=trajectory,
         final_floor=robot.floor(),
+        backend_stats=backend_stats,
     )
     people_log = getattr(getattr(sim_robot, "people", None), "log", [])
     log.write("sim_truth", people=[{k: e.get(k) for k in ("t", "npc", "kind", "goal", "knew", "true", "responded")}
                                    for e in people_log])
     log.write("episode_end", success=success, duration=result.duration, distance=result.distance,
               decisions=result.decisions, vlm_calls=result.vlm_calls, failure_reason=result.failure_reason,
-              wall_time=result.wall_time, goal_room=bb.get(keys.GOAL_ROOM), floor=robot.floor())
+              wall_time=result.wall_time, goal_room=bb.get(keys.GOAL_ROOM), floor=robot.floor(),
+              backend_stats=backend_stats)
     result.recording = finish_recording(recorder, cfg.record, success, cfg.out_dir, log)
     log.close()
     robot.close()

@@ -306,7 +306,7 @@ class EpisodeRecord:
     decisions: int
     vlm_calls: int
     tokens: int
-    cost: float
+    cost: float | None
     failure_reason: str
     causes: list[str]
     wall_time: float
@@ -314,6 +314,14 @@ class EpisodeRecord:
     log_path: str
     fingerprint: dict[str, str] = field(default_factory=dict)
     attempt: int = 1
+    # Backend accounting (reasonnav.vlm.policy): cost None = unknown price; fallbacks > 0 flags the episode.
+    tokens_in: int = 0
+    tokens_out: int = 0
+    retries: int = 0
+    reasks: int = 0
+    fallbacks: int = 0
+    decision_sources: dict[str, int] = field(default_factory=dict)
+    backend_error: str = ""
 
 
 def _backend_for(ablation: str, backend: str) -> str:
@@ -461,7 +469,7 @@ def run_one(task: Task, ablation: str, backend: str, out_dir: Path, suite_name: 
         decisions=int(res.decisions),
         vlm_calls=int(res.vlm_calls),
         tokens=int(getattr(res, "tokens", 0) or 0),
-        cost=float(getattr(res, "cost", 0.0) or 0.0),
+        cost=None if getattr(res, "cost", 0.0) is None else float(res.cost),
         failure_reason=str(res.failure_reason or ""),
         causes=causes,
         wall_time=float(res.wall_time),
@@ -469,6 +477,7 @@ def run_one(task: Task, ablation: str, backend: str, out_dir: Path, suite_name: 
         log_path=str(res.log_path),
         fingerprint=fingerprint,
         attempt=int(attempt_dir.name.split("-", 1)[1]),
+        **_backend_fields(getattr(res, "backend_stats", {}) or {}),
     )
     atomic_write(ep_dir / "result.json", json.dumps(asdict(rec), indent=1))
     error = ep_dir / "error.txt"
@@ -1028,8 +1037,32 @@ def _mentions_target(text: str, goal: str) -> bool:
     return False
 
 
+def _backend_fields(stats: dict[str, Any]) -> dict[str, Any]:
+    """EpisodeRecord's backend columns from an episode's ``backend_stats``."""
+    return {
+        "tokens_in": int(stats.get("tokens_in", 0) or 0),
+        "tokens_out": int(stats.get("tokens_out", 0) or 0),
+        "retries": int(stats.get("retries", 0) or 0),
+        "reasks": int(stats.get("reasks", 0) or 0),
+        "fallbacks": int(stats.get("fallbacks", 0) or 0),
+        "decision_sources": dict(stats.get("decision_sources", {}) or {}),
+        "backend_error": str(stats.get("stopped", "") or ""),
+    }
+
+
+def _cost_sum(records: list[EpisodeRecord]) -> float | str:
+    """Total cost, or ``unknown`` when any episode's price is unknown."""
+    costs = [r.cost for r in records]
+    return "unknown" if any(c is None for c in costs) else float(sum(c for c in costs if c is not None))
+
+
 def summarise(records: list[EpisodeRecord]) -> list[dict[str, Any]]:
-    """One row per ablation: the paper's metrics (failures counted as 900 s and 100 m) and SPL."""
+    """One row per ablation: the paper's metrics (failures counted as 900 s and 100 m) and SPL.
+
+    Backend columns: tokens in / out, retries, re-asks, fallbacks and how many episodes had any
+    (``fallback_episodes``; such episodes did not run on the backend named alone), cost
+    (``unknown`` when a price is unknown).
+    """
     rows = []
     for ablation in dict.fromkeys(r.ablation for r in records):
         rs = [r for r in records if r.ablation == ablation]
@@ -1053,7 +1086,15 @@ def summarise(records: list[EpisodeRecord]) -> list[dict[str, Any]]:
                 "decisions": sum(r.decisions for r in rs) / n if n else 0.0,
                 "vlm_calls": sum(r.vlm_calls for r in rs) / n if n else 0.0,
                 "tokens": sum(r.tokens for r in rs),
-                "cost_usd": sum(r.cost for r in rs),
+                "tokens_in": sum(r.tokens_in for r in rs),
+                "tokens_out": sum(r.tokens_out for r in rs),
+                "retries": sum(r.retries for r in rs),
+                "reasks": sum(r.reasks for r in rs),
+                "fallbacks": sum(r.fallbacks for r in rs),
+                "fallback_episodes": sum(1 for r in rs if r.fallbacks),
+                "fallbacks_text": (f"{sum(r.fallbacks for r in rs)} in {sum(1 for r in rs if r.fallbacks)} of {n} "
+                                   "episodes (!)") if any(r.fallbacks for r in rs) else "0",
+                "cost_usd": _cost_sum(rs),
                 "latency": ",".join(sorted({r.latency_model for r in rs})),
             }
         )
@@ -1094,11 +1135,28 @@ MAIN_COLUMNS = [
     ("spl", "SPL", ".3f"),
     ("decisions", "Decisions", ".1f"),
     ("vlm_calls", "Backend calls", ".1f"),
-    ("tokens", "Tokens", "d"),
+    ("tokens_in", "Tokens in", "d"),
+    ("tokens_out", "Tokens out", "d"),
+    ("retries", "Retries", "d"),
+    ("reasks", "Re-asks", "d"),
+    ("fallbacks_text", "Fallbacks", ""),
     ("cost_usd", "Cost ($)", ".2f"),
     ("latency", "Latency", ""),
 ]
 FAILURE_COLUMNS = [("cause", "Failure Cause", ""), ("count", "Count", "d"), ("percentage", "Percentage", ".2f")]
+
+
+def fallback_section(records: list[EpisodeRecord]) -> str:
+    """Markdown naming every episode in which a backend call fell back ("" when none did)."""
+    flagged = [r for r in records if r.fallbacks or r.backend_error]
+    if not flagged:
+        return ""
+    lines = ["", "## Episodes with backend fallbacks or a stopped backend", ""]
+    for r in flagged:
+        sources = ", ".join(f"{k} {v}" for k, v in sorted(r.decision_sources.items())) or "no decisions"
+        lines.append(f"- {r.ablation}/{r.task}: {r.fallbacks} fallback(s); decisions: {sources}"
+                     + (f"; {r.backend_error}" if r.backend_error else ""))
+    return "\n".join(lines) + "\n"
 
 
 def write_outputs(records: list[EpisodeRecord], out_dir: Path, plots: bool = True) -> dict[str, Path]:
@@ -1109,7 +1167,7 @@ def write_outputs(records: list[EpisodeRecord], out_dir: Path, plots: bool = Tru
     paths = {"markdown": out_dir / "tables.md", "csv": out_dir / "summary.csv", "jsonl": out_dir / "episodes.jsonl"}
     paths["markdown"].write_text(
         "## Navigation results\n\n" + markdown_table(rows, MAIN_COLUMNS) + "\n\n## Failure causes (top 3 per failed "
-        "episode)\n\n" + markdown_table(fails, FAILURE_COLUMNS) + "\n",
+        "episode)\n\n" + markdown_table(fails, FAILURE_COLUMNS) + "\n" + fallback_section(records),
         encoding="utf-8",
     )
     with paths["csv"].open("w", newline="", encoding="utf-8") as f:
