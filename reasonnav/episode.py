@@ -99,7 +99,8 @@ class EpisodeConfig:
         speech: ``text`` (the simulator's channel) or ``audio``.
         progress: print progress lines (through ``on_progress``).
         task_goal: what a person answers to "How can I help you?" when ``goal`` is None.
-        use_directory: look staff names up in the building directory first (modelled latency).
+        use_directory: offer the building's staff directory to the decision node as a landmark (the
+            directory skill looks a staff name up on the robot clock, with modelled latency).
         goal_floor: the goal's floor when the room number does not tell it.
         backend_config: extra keyword arguments for the backend.
         record: ``none``, ``bag`` (a ROS 2 bag in ``out_dir/bag``) or ``failures`` (kept only when the
@@ -331,6 +332,7 @@ def build_agent(
     decision_latency: float | None = 2.0,
     tick: float = 0.1,
     client_name: str = "agent",
+    directory: Any = None,
 ) -> Agent:
     """Build the ReasonNav agent against any Robot (the simulator's, the ROS bridge's).
 
@@ -355,6 +357,9 @@ def build_agent(
             2.0 is :class:`~reasonnav.trees.config.TreeConfig`'s default.
         tick: robot seconds per tree tick.
         client_name: name of the blackboard client (shows in blackboard activity logs).
+        directory: a staff directory (``lookup(name)``, ``latency``) for the directory skill; with a
+            name goal and no room, a ``directory`` landmark is put into the memory bank for the
+            decision node to choose (the lookup then runs on the robot clock).
 
     Returns:
         The agent.
@@ -388,9 +393,17 @@ def build_agent(
     bb.set(keys.SKILL, "")
 
     root = create_root(tree_cfg)
+    if directory is not None and goal is not None and goal_room is None:
+        from reasonnav.perception.landmarks import Landmark
+        from reasonnav.skills.directory import DIRECTORY
+
+        # The directory is a web page, not a place: it stands where the robot starts.
+        pose = robot.pose()
+        bank.upsert(Landmark(id="directory_0", category=DIRECTORY, position=(pose.x, pose.y, 0.0),
+                             floor=robot.floor()))
     trajectory: list[tuple[float, float]] = []
     runner = TreeRunner(root, robot, tick=tick, log=log, bank=bank, backend=backend, fallback=fallback,
-                        stream=stream, config=tree_cfg, trajectory=trajectory)
+                        stream=stream, config=tree_cfg, trajectory=trajectory, directory=directory)
     guard = next(n for n in root.iterate() if isinstance(n, EpisodeGuard))
     return Agent(root=root, runner=runner, bank=bank, guard=guard, blackboard=bb, stream=stream, backend=backend,
                  fallback=fallback, config=tree_cfg, log=log, trajectory=trajectory, goal=goal, goal_room=goal_room)
@@ -474,16 +487,14 @@ def run_episode(cfg: EpisodeConfig, on_progress: Callable[[str], None] | None = 
               speech=cfg.speech)
     _watch_backend(backend, log, on_warning)
 
-    # Names: ask the building directory first (a modelled query, counted in the duration).
-    if goal is not None and goal_room is None and cfg.use_directory:
-        directory = StaffDirectory(plan)
-        goal_room = directory.lookup(goal)
-        robot.spin_once(directory.latency)
-        log.write("directory", name=goal, room=goal_room, latency=directory.latency)
+    # Names: the building directory is a landmark the decision node may choose; the lookup is a
+    # skill on the episode clock (skills/directory.py), logged and timed like any other.
+    directory = StaffDirectory(plan) if (goal is not None and goal_room is None and cfg.use_directory) else None
 
     agent = build_agent(robot, detector=detector, log=log, goal=goal, goal_room=goal_room, goal_floor=cfg.goal_floor,
                         backends=backends, ablation=cfg.ablation, time_limit=cfg.time_limit,
-                        decision_latency=cfg.decision_latency, tick=cfg.tick, client_name="episode")
+                        decision_latency=cfg.decision_latency, tick=cfg.tick, client_name="episode",
+                        directory=directory)
     bb, bank, trajectory = agent.blackboard, agent.bank, agent.trajectory
     t0 = robot.clock()
     state = {"next_pose": t0, "next_progress": t0}

@@ -99,15 +99,20 @@ def unregister_skill(category: str) -> None:
 
 
 def _builtin_categories() -> set[str]:
-    return {landmarks.FRONTIER, landmarks.DOOR, landmarks.SIGN, landmarks.PERSON, landmarks.ELEVATOR}
+    return {landmarks.FRONTIER, landmarks.DOOR, landmarks.SIGN, landmarks.PERSON, landmarks.ELEVATOR, "directory"}
 
 
 def load_builtin_skills() -> None:
-    """Register the five skills of the paper (frontier, door, sign, person, elevator) once."""
+    """Register the built-in skills once.
+
+    The paper's five (frontier, door, sign, person, elevator) and the staff directory (the paper's
+    "queryable website").
+    """
     global _BUILTINS_LOADED
     if _BUILTINS_LOADED:
         return
     _BUILTINS_LOADED = True
+    from reasonnav.skills.directory import DIRECTORY, create_directory_subtree
     from reasonnav.skills.door import create_door_subtree
     from reasonnav.skills.elevator import create_elevator_subtree
     from reasonnav.skills.frontier import create_frontier_subtree
@@ -125,6 +130,8 @@ def load_builtin_skills() -> None:
          "a person: ask for directions or directory information"),
         (landmarks.ELEVATOR, "elevator", "an elevator", create_elevator_subtree,
          "an elevator: ride to the goal's floor"),
+        (DIRECTORY, None, "a staff directory", create_directory_subtree,
+         "a staff directory (the building's web page): look a staff name up to get the room number"),
     ]
     for category, label, json_name, factory, hint in builtins:
         if category not in _REGISTRY:

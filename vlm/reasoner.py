@@ -51,6 +51,9 @@ from reasonnav.types import OccupancyGrid, Pose2D, wrap_angle
 from reasonnav.vlm.cues.floor import elevator_sign
 from reasonnav.vlm.cues.series import series_evidence
 
+DIRECTORY = "directory"
+"""The staff directory's landmark category (registered by reasonnav.skills.directory)."""
+
 
 class ReasonerError(ValueError):
     """The reasoner cannot choose (no unvisited landmark, or a bad target)."""
@@ -416,6 +419,18 @@ class SymbolicReasoner:
         movable = [i for i in unvisited if lms[i].category in (DOOR, FRONTIER, SIGN)]
         others = [i for i in unvisited if lms[i].category not in (PERSON, ELEVATOR)]
         base = movable or others or unvisited
+
+        # 0. A staff name with no room yet: the staff directory (a web page) gives the room at once.
+        if goal is None:
+            lookups = [i for i in unvisited if lms[i].category == DIRECTORY]
+            if lookups:
+                i = lookups[0]
+                return Decision(
+                    i,
+                    f"I am looking for {name}, a name, not a room; landmark {i} is the staff directory, so I look "
+                    f"the name up to learn the room number. Chosen landmark: [{i}]",
+                    "directory",
+                )
 
         # 1. Elevator to another floor.
         target_floor = self._target_floor if self._target_floor is not None else (goal.floor if goal else None)
