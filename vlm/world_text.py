@@ -42,8 +42,14 @@ SPEECH_CAP = 400
 #: Characters kept of the goal text (a room number or a staff name).
 GOAL_CAP = 64
 
-_ROOM = r"[A-Za-z]{0,2}\d{1,5}[A-Za-z]?"
-_ROW_RE = re.compile(rf"^(?:rooms?\s*)?{_ROOM}(?:\s*[-\u2013]\s*{_ROOM})?(?:\s+[A-Za-z][A-Za-z ,&/'.-]*)?$", re.I)
+# Every label format of reasonnav.labels (3027, B214, B-219, 1-101, 3.027, 3027A) and its ranges
+# ("3001-3012", "1-101 to 1-120"); a row may also just point to the elevator.
+_ROOM = r"[A-Za-z]{0,2}-?(?:\d{1,2}[-.])?\d{1,5}[A-Za-z]?"
+_ROW_RE = re.compile(
+    rf"^(?:rooms?\s*)?{_ROOM}(?:\s*(?:[-\u2013]|to|through|thru)\s*{_ROOM})?(?:\s+[A-Za-z][A-Za-z ,&/'.-]*)?$"
+    r"|^(?:elevators?|lifts?)$",
+    re.I,
+)
 _LABEL_RE = re.compile(rf"^{_ROOM}$")
 
 
