@@ -27,10 +27,15 @@ MAX_FILE_BYTES = 4 * 1024 * 1024
 """Largest floor-plan file, bytes (a 200-room, 2-floor generated plan is about 100 KB)."""
 MAX_NESTING = 32
 """Deepest nesting of mappings and lists in a plan file (a plan needs 6)."""
+MAX_EXPANDED_VALUES = 1_000_000
+"""Most values (scalars, lists, mappings) in a plan with every YAML alias written out."""
 MAX_COORD = 10_000.0
 """Largest absolute value of any number in a plan (coordinates, metres: +-10 km)."""
-MAX_FLOOR_SPAN = 500.0
-"""Largest extent of one floor's free space along x or y, metres (the planner's grid is 0.1 m)."""
+MAX_FLOOR_SPAN = 1000.0
+"""Largest extent of one floor's free space along x or y, metres (the planner's grid is 0.1 m; the
+generator's 800-room floor spans 857 m, the size ``reasonnav bench sim`` measures)."""
+MAX_FLOOR_AREA = 400_000.0
+"""Largest bounding-box area of one floor's free space, m^2 (4e7 cells of the 0.1 m planner grid)."""
 MAX_TEXT = 100
 """Longest id, room number, label, sign row, poster text, name or role text, characters."""
 MAX_DESCRIPTION = 2000
@@ -389,13 +394,15 @@ def load_floorplan(source: str | Path) -> FloorPlan:
 
 
 class _BoundedLoader(yaml.SafeLoader):
-    """A SafeLoader that rejects aliases, duplicate keys and deep nesting while composing.
+    """A SafeLoader that bounds nesting, alias expansion and duplicate keys before building anything.
 
-    Aliases are refused before anything is built, so a "billion laughs" document costs its own size,
-    never its expansion; the depth check comes before PyYAML's recursive composer can overflow.
+    The depth check comes before PyYAML's recursive composer can overflow. Aliases are allowed, but
+    the node graph is measured as if every alias were written out (memoised, so measuring is cheap)
+    before any value is built: a "billion laughs" document costs its own size, never its expansion.
     """
 
     max_depth = MAX_NESTING
+    max_values = MAX_EXPANDED_VALUES
 
     def __init__(self, stream: str) -> None:
         super().__init__(stream)
@@ -403,11 +410,7 @@ class _BoundedLoader(yaml.SafeLoader):
 
     def compose_node(self, parent: Any, index: Any) -> Any:  # noqa: D102 - PyYAML hook
         if self.check_event(yaml.AliasEvent):
-            event = self.peek_event()
-            raise InputLimitError(
-                f"YAML aliases are not allowed (*{shorten(str(event.anchor), 40)} at line "
-                f"{event.start_mark.line + 1}): write the value out in full"
-            )
+            return super().compose_node(parent, index)
         self._depth += 1
         try:
             if self._depth > self.max_depth:
@@ -432,17 +435,56 @@ class _BoundedLoader(yaml.SafeLoader):
         return super().construct_mapping(node, deep=deep)
 
 
-def load_yaml_bounded(text: str, max_depth: int = MAX_NESTING) -> Any:
-    """Parse YAML safely and boundedly: no aliases, no duplicate keys, at most ``max_depth`` levels.
+def _measure_nodes(root: Any, max_depth: int, max_values: int) -> None:
+    """Raise unless ``root``'s node graph, aliases written out, is within ``max_depth`` and ``max_values``."""
+    sizes: dict[int, tuple[int, int]] = {}  # id(node) -> (values, depth) once measured
+    active: set[int] = set()
+
+    def measure(node: Any) -> tuple[int, int]:
+        key = id(node)
+        if key in sizes:
+            return sizes[key]
+        if key in active:
+            raise InputLimitError(f"recursive YAML alias at line {node.start_mark.line + 1}")
+        active.add(key)
+        values, depth = 1, 1
+        if isinstance(node, yaml.SequenceNode | yaml.MappingNode):
+            children = node.value if isinstance(node, yaml.SequenceNode) else [n for kv in node.value for n in kv]
+            for child in children:
+                v, d = measure(child)
+                values += v
+                depth = max(depth, d + 1)
+                if depth > max_depth:
+                    raise InputLimitError(f"nesting deeper than {max_depth} levels (aliases written out) at line "
+                                          f"{child.start_mark.line + 1}")
+                if values > max_values:
+                    raise InputLimitError(f"YAML aliases expand the document to more than {max_values} values "
+                                          f"(line {child.start_mark.line + 1}): write it with fewer aliases")
+        active.discard(key)
+        sizes[key] = (values, depth)
+        return values, depth
+
+    measure(root)
+
+
+def load_yaml_bounded(text: str, max_depth: int = MAX_NESTING, max_values: int = MAX_EXPANDED_VALUES) -> Any:
+    """Parse YAML safely and boundedly: duplicate keys, deep nesting and alias bombs are errors.
+
+    At most ``max_depth`` levels and ``max_values`` values with every alias written out, checked on
+    the node graph before any value is built.
 
     Raises:
-        InputLimitError: an alias, a duplicate key or nesting beyond the limit (line named).
+        InputLimitError: a duplicate key, nesting or alias expansion beyond the limits (line named).
         yaml.YAMLError: bad syntax.
     """
     loader = _BoundedLoader(text)
     loader.max_depth = max_depth
     try:
-        return loader.get_single_data()
+        node = loader.get_single_node()
+        if node is None:
+            return None
+        _measure_nodes(node, max_depth, max_values)
+        return loader.construct_document(node)
     finally:
         loader.dispose()
 
@@ -891,6 +933,9 @@ def plan_issues(plan: FloorPlan) -> list[PlanIssue]:
             if max(span_x, span_y) > MAX_FLOOR_SPAN:
                 add(fel, "", f"corridors and rooms span {span_x:.0f} m x {span_y:.0f} m: more than the limit of "
                     f"{MAX_FLOOR_SPAN:.0f} m along x or y")
+            elif span_x * span_y > MAX_FLOOR_AREA:
+                add(fel, "", f"corridors and rooms span {span_x:.0f} m x {span_y:.0f} m = {span_x * span_y:.0f} m2: "
+                    f"more than the limit of {MAX_FLOOR_AREA:.0f} m2")
         if t > 0:
             free += [_door_gap(floor.rooms[ri].rect, floor.rooms[ri].door, t) for ri in good_room]
         for e in plan.elevators:
