@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 import sys
+import time
 from collections import Counter
 from dataclasses import dataclass, field
 from typing import Any, TextIO
@@ -111,6 +112,9 @@ class DetectionCounts:
     found: Counter[str] = field(default_factory=Counter)
     reported: Counter[str] = field(default_factory=Counter)
     correct: Counter[str] = field(default_factory=Counter)
+    frames: int = 0
+    render_cpu: float = 0.0
+    perception_cpu: float = 0.0
 
     def recall(self, label: str) -> float:
         """Share of in-view objects detected (NaN when none in view)."""
@@ -134,9 +138,10 @@ class DetectionCounts:
             self.reported[d.label] += 1
             if d.source_id is not None and labels.get(d.source_id) == d.label:
                 self.correct[d.label] += 1
+        self.frames += 1
 
 
-def ground_truth_in_view(frame: CameraFrame, labels: dict[int, str], min_pixels: int, max_range: float) -> set[int]:
+def ground_truth_in_view(frame: CameraFrame, labels: dict[int, str], min_pixels: float, max_range: float) -> set[int]:
     """Body ids of true objects with >= ``min_pixels`` visible pixels within ``max_range`` metres."""
     ids = decode_segmentation(frame.segmentation)
     out = set()
@@ -259,15 +264,22 @@ def evaluate_preset(
     counts = DetectionCounts()
     stamp = 0.0
     fz = world.floor_z(level)
+    # "In view" is judged at the 320x240 reference scale: the same objects count at any resolution.
+    truth_pixels = min_pixels * width * height / (320.0 * 240.0)
     for x, y in poses:
         for k in range(headings):
             yaw = 2 * math.pi * k / headings
             for _ in range(frames_per_view):
+                t0 = time.process_time()
                 frame = world_frame(world, x, y, yaw, z=cam_z, width=width, height=height, hfov=hfov, stamp=stamp,
                                     floor=level, floor_z=fz)
+                t1 = time.process_time()
                 stamp += 0.2
-                truth = ground_truth_in_view(frame, world.labels, min_pixels, max_range)
+                truth = ground_truth_in_view(frame, world.labels, truth_pixels, max_range)
+                t2 = time.process_time()
                 stream.process(frame)
+                counts.perception_cpu += time.process_time() - t2
+                counts.render_cpu += t1 - t0
                 counts.add_frame(truth, world.labels, stream.last_detections)
     return counts, score_landmarks(bank, stream, world, level), bank, stream
 
@@ -373,6 +385,58 @@ def run_perception_bench(out: TextIO = sys.stdout, world_name: str = "hospital",
               f"{ {c: round(v, 3) for c, v in r['position_error_by_category'].items()} }); "
               f"door normal error median {r['median_normal_error_deg']:.1f} deg; duplicates {r['duplicates']}; "
               f"false landmarks {r['false_landmarks']}; landmarks {r['landmarks']}", file=out)
+    return result
+
+
+def run_stream_comparison(streams: list[tuple[int, int]], out: TextIO = sys.stdout, world_name: str = "hospital",
+                          step: float = 3.0, headings: int = 8) -> dict[str, dict[str, Any]]:
+    """What each detection-stream resolution sees and costs: the default preset at every resolution.
+
+    The same camera poses, seed and ground truth (objects in view at the 320x240 reference scale)
+    for each resolution; the detector's pixel thresholds scale with the frame. Render and
+    perception CPU are per frame (``time.process_time``: CPU, not wall).
+
+    Args:
+        streams: (width, height) per row; the first is the baseline the ratios are taken against.
+        out: where to print.
+        world_name: built-in world or floor-plan path.
+        step: metres between camera positions.
+        headings: camera headings per position.
+
+    Returns:
+        ``{"WxH": summary}`` with ``render_ms``, ``perception_ms`` and the fields of a preset summary.
+    """
+    from reasonnav.sim.floorplan import load_floorplan
+    from reasonnav.sim.world import SimWorld
+
+    plan = load_floorplan(world_name)
+    level = plan.start.floor
+    world = SimWorld(plan)
+    result: dict[str, dict[str, Any]] = {}
+    try:
+        poses = drive_poses(plan, level, step)
+        for w, h in streams:
+            counts, score, bank, _ = evaluate_preset(world, SimDetectorConfig.default(), poses, level,
+                                                     headings=headings, camera=(w, h, math.radians(69.0), 1.45))
+            r = _summary(counts, score, bank)
+            r["render_ms"] = 1000.0 * counts.render_cpu / max(counts.frames, 1)
+            r["perception_ms"] = 1000.0 * counts.perception_cpu / max(counts.frames, 1)
+            result[f"{w}x{h}"] = r
+    finally:
+        world.close()
+    base = next(iter(result.values()))
+    print(f"stream comparison: {world_name}, {len(poses)} positions x {headings} headings x 3 frames, default "
+          "detector preset; CPU per frame, ratio against the first row", file=out)
+    labels = ("door", "directions sign", "room label", "person")
+    print(f"{'stream':>9s} {'render ms':>10s} {'ratio':>6s} {'percep ms':>10s} "
+          + " ".join(f"{'R ' + lab[:9]:>11s}" for lab in labels)
+          + f" {'P sign':>7s} {'pos err m':>9s} {'landmarks':>9s}", file=out)
+    for name, r in result.items():
+        print(f"{name:>9s} {r['render_ms']:10.1f} {r['render_ms'] / max(base['render_ms'], 1e-9):6.2f} "
+              f"{r['perception_ms']:10.1f} "
+              + " ".join(f"{r['recall'][lab]:11.3f}" for lab in labels)
+              + f" {r['precision']['directions sign']:7.3f} {r['median_position_error']:9.3f} "
+              f"{sum(r['landmarks'].values()):9d}", file=out)
     return result
 
 

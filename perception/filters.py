@@ -222,7 +222,8 @@ def metric_size(
     normal = None if plane is None else plane[0]
     if points is not None and len(points) >= 20:
         z = points[:, 2]
-        height = float(np.percentile(z, 99) - np.percentile(z, 1))
+        z1, z99 = np.percentile(z, [1, 99])
+        height = float(z99 - z1)
         xy = points[:, :2] - points[:, :2].mean(axis=0)
         if normal is not None and np.linalg.norm(normal[:2]) > 0.3:
             axis = np.array([-normal[1], normal[0]]) / np.linalg.norm(normal[:2])
@@ -230,7 +231,8 @@ def metric_size(
             _, _, vt = np.linalg.svd(xy, full_matrices=False)
             axis = vt[0]
         proj = xy @ axis
-        width = float(np.percentile(proj, 99) - np.percentile(proj, 1))
+        p1, p99 = np.percentile(proj, [1, 99])
+        width = float(p99 - p1)
         return (width, height)
     u0, v0, u1, v1 = det.box
     c = unproject_pixels(frame, np.array([u0, u1, u0]), np.array([v0, v0, v1]), np.full(3, depth))

@@ -17,6 +17,30 @@ from reasonnav.behaviors.backend_call import CallTracker
 from reasonnav.eplog import EpisodeLog
 
 
+def tick_tree(tree: py_trees.trees.BehaviourTree) -> None:
+    """:meth:`py_trees.trees.BehaviourTree.tick`, without walking the whole tree when nothing needs it.
+
+    ``BehaviourTree.tick`` iterates every node after each tick for "full" visitors even when there are
+    none; with every skill subtree built that walk costs about as much as the tick itself. Handlers
+    and visitors behave exactly as in ``tick``.
+    """
+    if any(v.full for v in tree.visitors):
+        tree.tick()
+        return
+    for handler in tree.pre_tick_handlers:
+        handler(tree)
+    for visitor in tree.visitors:
+        visitor.initialise()
+    for node in tree.root.tick():
+        for visitor in tree.visitors:
+            node.visit(visitor)
+    for visitor in tree.visitors:
+        visitor.finalise()
+    for handler in tree.post_tick_handlers:
+        handler(tree)
+    tree.count += 1
+
+
 class TreeRunner:
     """Own a :class:`py_trees.trees.BehaviourTree` and the loop that ticks it.
 
@@ -41,7 +65,7 @@ class TreeRunner:
 
     def step(self) -> Status:
         """Tick once, then advance the robot (or wait for a backend call holding the clock)."""
-        self.tree.tick()
+        tick_tree(self.tree)
         self.ticks += 1
         if self.calls.hold(self.robot.clock()):
             self.calls.wait(0.05)
