@@ -89,10 +89,22 @@ def _bench_perception(argv: list[str]) -> int:
         description="Detection precision / recall per label over a scripted drive through the hospital, with the "
         "default error model and the ideal one, and the tracked landmark position error.",
     )
-    p.parse_args(argv)
-    from reasonnav.perception.bench import run_perception_bench
+    p.add_argument("--stream", action="append", metavar="WxH", help="compare detection-stream resolutions "
+                   "instead (repeatable; the first is the baseline), e.g. --stream 320x240 --stream 160x120")
+    p.add_argument("--world", default="hospital", help="built-in world or floor-plan file (default: hospital)")
+    args = p.parse_args(argv)
+    from reasonnav.perception.bench import run_perception_bench, run_stream_comparison
 
-    run_perception_bench(out=sys.stdout)
+    if args.stream:
+        from reasonnav.cli import parse_stream
+
+        try:
+            streams = [parse_stream(s)[:2] for s in args.stream]
+        except argparse.ArgumentTypeError as exc:
+            p.error(str(exc))
+        run_stream_comparison(streams, out=sys.stdout, world_name=args.world)
+        return 0
+    run_perception_bench(out=sys.stdout, world_name=args.world)
     return 0
 
 
@@ -108,23 +120,30 @@ def _bench_reading(argv: list[str]) -> int:
     return reading_main(argv)
 
 
+def _bench_sim(argv: list[str]) -> int:
+    from reasonnav.simbench import main as sim_main
+
+    return sim_main(argv)
+
+
 def _bench_episodes(argv: list[str]) -> int:
     from reasonnav.evaluation import main as eval_main
 
     return int(eval_main(argv))
 
 
-BENCHES = {"nav": _bench_nav, "perception": _bench_perception, "reading": _bench_reading, "vlm": _bench_vlm,
-           "episodes": _bench_episodes}
+BENCHES = {"nav": _bench_nav, "sim": _bench_sim, "perception": _bench_perception, "reading": _bench_reading,
+           "vlm": _bench_vlm, "episodes": _bench_episodes}
 
 
 def main(argv: list[str] | None = None) -> int:
     """Dispatch ``reasonnav bench WHAT [options]``."""
     argv = list(sys.argv[1:] if argv is None else argv)
     if not argv or argv[0] in ("-h", "--help") or argv[0] not in BENCHES:
-        print("usage: reasonnav bench {nav,perception,reading,vlm,episodes} [options]\n")
+        print("usage: reasonnav bench {nav,sim,perception,reading,vlm,episodes} [options]\n")
         print("  nav          planner vs pyastar2d, frontier extraction, sim/wall ratio, peak memory")
-        print("  perception   detection precision/recall per label, landmark position error")
+        print("  sim          sim seconds per CPU second of h01 and an 800-room building, CPU by component")
+        print("  perception   detection precision/recall per label, landmark position error (--stream: per size)")
         print("  reading      offline label/sign reading accuracy, offline decision latency")
         print("  vlm          the OpenAI-compatible backend against a server (--base-url URL or --fault-server RATE)")
         print("  episodes     the paper's tables over task suites and ablations")

@@ -6,6 +6,7 @@ Every subcommand imports what it needs lazily, so ``reasonnav --help`` is instan
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 from pathlib import Path
 
@@ -163,6 +164,25 @@ def check_base_url(url: str, allow_insecure: bool = False) -> str:
     return url
 
 
+def parse_stream(text: str) -> tuple[int, int, float]:
+    """``WxH@HZ`` (or ``WxH``) -> (width, height, rate); argparse turns the ValueError into exit 2."""
+    m = re.fullmatch(r"\s*(\d{2,4})\s*[xX]\s*(\d{2,4})\s*(?:@\s*(\d+(?:\.\d+)?)\s*)?", text)
+    if not m:
+        raise argparse.ArgumentTypeError(f"{text[:40]!r} is not WxH@HZ, e.g. 320x240@5 or 160x120@5")
+    w, h, rate = int(m.group(1)), int(m.group(2)), float(m.group(3) or 5.0)
+    if not (32 <= w <= 4096 and 24 <= h <= 4096 and 0 < rate <= 60):
+        raise argparse.ArgumentTypeError(f"stream {w}x{h}@{rate:g}: width 32-4096, height 24-4096, rate 0-60 Hz")
+    return w, h, rate
+
+
+def sim_overrides(stream: tuple[int, int, float] | None, reuse_frames: bool = True) -> dict[str, object]:
+    """SimConfig overrides for a ``--stream`` setting and frame re-use."""
+    out: dict[str, object] = {} if reuse_frames else {"reuse_frames": False}
+    if stream is not None:
+        out.update(camera_width=stream[0], camera_height=stream[1], camera_rate=stream[2])
+    return out
+
+
 def _cmd_run(args: argparse.Namespace) -> int:
     from reasonnav.episode import EpisodeConfig, parse_goal, run_episode
     from reasonnav.sim.floorplan import load_floorplan
@@ -195,6 +215,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         kwargs["backend_config"] = _openai_config(args)
     kwargs["record"] = args.record  # ROS 2 bag / live Foxglove view (reasonnav.record, reasonnav.live)
     kwargs["view_port"] = args.view_port if args.view else None
+    kwargs["sim"] = sim_overrides(args.stream, not args.no_frame_reuse)
     cfg = EpisodeConfig(**kwargs)
     if args.view:
         print(f"live view: open Foxglove, Open connection -> Foxglove WebSocket -> ws://127.0.0.1:{args.view_port}",
@@ -205,8 +226,30 @@ def _cmd_run(args: argparse.Namespace) -> int:
         f"{verdict}: duration {res.duration:.1f} s, distance {res.distance:.1f} m, {res.decisions} decisions, "
         f"{res.vlm_calls} backend calls, wall {res.wall_time:.1f} s (sim/wall {res.sim_wall_ratio:.1f}x)"
     )
+    rs = res.render_stats
+    if rs:
+        print(f"sim: CPU {res.cpu_time:.1f} s (sim/CPU {res.sim_cpu_ratio:.1f}x); camera frames "
+              f"{int(rs.get('rendered', 0))} rendered + {int(rs.get('reused', 0))} re-used exactly (still scene), "
+              f"full resolution {int(rs.get('full_rendered', 0))} + {int(rs.get('full_reused', 0))} re-used")
     _recording_lines(res.recording)
     return _backend_verdict(res)
+
+
+def _recording_lines(rec: dict[str, object]) -> None:
+    """Say where the bag is, what it cost, and any recording error (never silently degraded)."""
+    if not rec:
+        return
+    if rec.get("bag"):
+        print(f"bag: {rec['bag']} ({rec['messages']} messages, recording {rec['cpu_s']} s CPU; "
+              f"reasonnav report {Path(str(rec['bag'])).parent} for the page)")
+    for err in rec.get("errors") or []:  # type: ignore[attr-defined]
+        print(f"reasonnav: warning: recording: {err}", file=sys.stderr)
+
+
+def _cmd_report(args: argparse.Namespace, rest: list[str]) -> int:
+    from reasonnav.report import main as report_main
+
+    return int(report_main(rest))
 
 
 def _warning(line: str) -> None:
@@ -225,23 +268,6 @@ def _backend_verdict(res: object) -> int:
         print(f"reasonnav: error: {stats['stopped']}", file=sys.stderr)
         return EXIT_BACKEND
     return 0 if res.success else 1  # type: ignore[attr-defined]
-
-
-def _recording_lines(rec: dict[str, object]) -> None:
-    """Say where the bag is, what it cost, and any recording error (never silently degraded)."""
-    if not rec:
-        return
-    if rec.get("bag"):
-        print(f"bag: {rec['bag']} ({rec['messages']} messages, recording {rec['cpu_s']} s CPU; "
-              f"reasonnav report {Path(str(rec['bag'])).parent} for the page)")
-    for err in rec.get("errors") or []:  # type: ignore[attr-defined]
-        print(f"reasonnav: warning: recording: {err}", file=sys.stderr)
-
-
-def _cmd_report(args: argparse.Namespace, rest: list[str]) -> int:
-    from reasonnav.report import main as report_main
-
-    return int(report_main(rest))
 
 
 def _openai_config(args: argparse.Namespace) -> dict[str, object]:
@@ -419,6 +445,11 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--view", action="store_true", help="serve the same streams live to Foxglove (WebSocket on "
                    "127.0.0.1, see docs/recording.md)")
     r.add_argument("--view-port", type=int, default=8765, help="port of the --view server (default: 8765)")
+    r.add_argument("--stream", type=parse_stream, metavar="WxH@HZ", help="camera detection stream: resolution and "
+                   "rate (default 320x240@5; detector pixel thresholds scale with the resolution; see "
+                   "`reasonnav bench sim` and `bench perception --stream` for what each costs and sees)")
+    r.add_argument("--no-frame-reuse", action="store_true", help="render every camera frame even when nothing in "
+                   "the scene moved (re-use is exact; this is the baseline for `bench sim`)")
     r.set_defaults(func=_cmd_run)
 
     e = sub.add_parser("explore", help="closest-frontier exploration of a simulated floor",

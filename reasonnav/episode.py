@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 import re
+import resource
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -106,6 +107,8 @@ class EpisodeConfig:
         record: ``none``, ``bag`` (a ROS 2 bag in ``out_dir/bag``) or ``failures`` (kept only when the
             episode failed); see :mod:`reasonnav.record`.
         view_port: serve the same streams live to Foxglove on this loopback port (None: no live view).
+        sim: overrides of the simulated robot's :class:`reasonnav.sim.robot.SimConfig` (e.g.
+            ``camera_width``, ``camera_height``, ``camera_rate``, ``reuse_frames``).
     """
 
     world: str = "hospital"
@@ -128,9 +131,15 @@ class EpisodeConfig:
     owl_model: str | None = None
     record: str = "none"
     view_port: int | None = None
+    sim: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         self.out_dir = Path(self.out_dir)
+        from reasonnav.sim.robot import SimConfig
+
+        unknown = sorted(set(self.sim) - set(SimConfig.__dataclass_fields__))
+        if unknown:
+            raise EpisodeConfigError(f"sim: unknown SimConfig field(s) {unknown}")
         if self.ablation not in ABLATIONS:
             raise EpisodeConfigError(f"unknown ablation {self.ablation!r}; choose one of {', '.join(ABLATIONS)}")
         if self.detector not in ("default", "ideal", "owl"):
@@ -177,6 +186,10 @@ class EpisodeResult:
         recording: the bag and what it cost (:func:`reasonnav.record.finish_recording`); {} when none.
         backend_stats: calls, fallbacks, retries, re-asks, tokens in / out, cost, decisions by source
             (:func:`reasonnav.vlm.policy.episode_backend_stats`).
+        render_stats: camera frames rendered and re-used (exact re-use of a still scene), stream and
+            full resolution (:attr:`reasonnav.sim.robot.SimRobot.render_stats`).
+        cpu_time: CPU seconds (user + system, every thread of this process) the episode took.
+        sim_cpu_ratio: robot seconds per CPU second (the speed figure that a loaded machine does not skew).
     """
 
     success: bool
@@ -195,6 +208,9 @@ class EpisodeResult:
     final_floor: int = 0
     recording: dict[str, Any] = field(default_factory=dict)
     backend_stats: dict[str, Any] = field(default_factory=dict)
+    render_stats: dict[str, Any] = field(default_factory=dict)
+    cpu_time: float = 0.0
+    sim_cpu_ratio: float = 0.0
 
 
 class AudioChannelRobot:
@@ -437,6 +453,12 @@ def _watch_backend(backend: Any, log: EpisodeLog, on_warning: Callable[[str], No
     backend.on_warning = warn
 
 
+def _process_cpu() -> float:
+    """User + system CPU seconds of this process so far (all threads; ``getrusage``)."""
+    u = resource.getrusage(resource.RUSAGE_SELF)
+    return u.ru_utime + u.ru_stime
+
+
 def run_episode(cfg: EpisodeConfig, on_progress: Callable[[str], None] | None = None,
                 on_warning: Callable[[str], None] | None = None) -> EpisodeResult:
     """Run one episode in the simulator.
@@ -464,13 +486,14 @@ def run_episode(cfg: EpisodeConfig, on_progress: Callable[[str], None] | None = 
     backend = backends[0]
 
     wall0 = time.perf_counter()
+    cpu0 = _process_cpu()
     cfg.out_dir.mkdir(parents=True, exist_ok=True)
     dialogue = None
     if cfg.speech == "audio":
         from reasonnav.speech import AudioDialogue
 
         dialogue = AudioDialogue(workdir=cfg.out_dir / "audio")  # SpeechUnavailable names what is missing
-    sim_robot = SimRobot(plan, SimConfig(), seed=cfg.seed, start=start, task_goal=cfg.task_goal)
+    sim_robot = SimRobot(plan, SimConfig(**cfg.sim), seed=cfg.seed, start=start, task_goal=cfg.task_goal)
     robot: Any = sim_robot if dialogue is None else AudioChannelRobot(sim_robot, dialogue)
     log = EpisodeLog(cfg.out_dir / "episode.jsonl", clock=robot.clock)
     if cfg.detector == "owl":
@@ -530,6 +553,7 @@ def run_episode(cfg: EpisodeConfig, on_progress: Callable[[str], None] | None = 
         failure = agent.guard.reason or ("no task" if bb.get(keys.GOAL_ROOM) is None and goal is None else "timeout")
     duration = robot.clock() - t0
     wall = time.perf_counter() - wall0
+    cpu = _process_cpu() - cpu0
     backend_stats = episode_backend_stats(backend, log.records)
     tokens = int(backend_stats.get("tokens_in", 0)) + int(backend_stats.get("tokens_out", 0))
     cost = backend_stats.get("cost_usd")
@@ -550,11 +574,15 @@ def run_episode(cfg: EpisodeConfig, on_progress: Callable[[str], None] | None = 
         trajectory=trajectory,
         final_floor=robot.floor(),
         backend_stats=backend_stats,
+        render_stats=dict(getattr(sim_robot, "render_stats", {})),
+        cpu_time=round(cpu, 3),
+        sim_cpu_ratio=round(duration / cpu, 3) if cpu > 0 else 0.0,
     )
     people_log = getattr(getattr(sim_robot, "people", None), "log", [])
     log.write("sim_truth", people=[{k: e.get(k) for k in ("t", "npc", "kind", "goal", "knew", "true", "responded")}
                                    for e in people_log])
     log.write("episode_end", success=success, duration=result.duration, distance=result.distance,
+              cpu_time=result.cpu_time, sim_cpu_ratio=result.sim_cpu_ratio, render=result.render_stats,
               decisions=result.decisions, vlm_calls=result.vlm_calls, failure_reason=result.failure_reason,
               wall_time=result.wall_time, goal_room=bb.get(keys.GOAL_ROOM), floor=robot.floor(),
               backend_stats=backend_stats)
