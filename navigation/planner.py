@@ -1,20 +1,22 @@
-"""NavFn-style global planner: a goal-seeded wavefront over an inflated costmap.
+"""NavFn-style global planner: the NavFn cost model, solved exactly by A* in a growing window.
 
 Nav2's NavFn propagates a potential from the goal over the costmap (cell cost = neutral cost +
 factor * costmap value, lethal and inscribed cells impassable, unknown cells optionally passable at a
 high cost) until the wavefront reaches the start, then descends the potential from the start.
 
-Here the wavefront is an exact Dijkstra on the 8-connected cell graph with Euclidean step lengths
-(orthogonal 1, diagonal sqrt(2), each step costing its length times the mean weight of the two
-cells), compiled with numba: a binary-heap search seeded at the goal, ordered by potential plus an
-admissible, consistent octile-distance bound to the start (A*), stopped once the start is settled,
-as NavFn stops once it reaches the start. Edge costs are computed on the fly from the cell weights,
-so a query allocates only per-cell arrays. The result is the exact optimum over the whole grid.
+Here the same cost model is solved exactly on the 8-connected cell graph with Euclidean step
+lengths (orthogonal 1, diagonal sqrt(2), each step costing its length times the mean weight of the
+two cells; the cost is symmetric, so searching from the start gives the same optimum as NavFn's
+goal-seeded wavefront): A* compiled with numba, a binary heap ordered by potential plus an
+admissible, consistent octile-distance bound to the goal, ties broken towards the goal. Edge costs
+are computed on the fly from the cell weights. The search first runs in a window around start and
+goal and widens it until the window's optimum provably beats every path leaving it, so a query
+allocates and touches only the region it needs. The result is the exact optimum over the whole
+grid (priorities are compared in fixed point, 2^-44 of a bound on the largest priority).
 
-The path is the steepest descent over the potential from the start (the predecessor chain), in
-(row, col) cells; :func:`plan_path` wraps it in map-frame metres. The first call in a process loads
-the compiled kernels from numba's on-disk cache (or compiles them, a few seconds, the first time
-ever); :func:`warmup` does that up front.
+The path is the predecessor chain, in (row, col) cells; :func:`plan_path` wraps it in map-frame
+metres. The first call in a process loads the compiled kernels from numba's on-disk cache (or
+compiles them, a few seconds, the first time ever); :func:`warmup` does that up front.
 """
 
 from __future__ import annotations
@@ -121,28 +123,34 @@ def plan(
     _check_array(costs)
     start = _check_cell(start, costs.shape, "start")
     goal = _check_cell(goal, costs.shape, "goal")
-    flips = _flips(start, goal)
-    half, w_min = _half_weights(costs, allow_unknown, unknown_cost, flips)
-    view = half[1:-1, 1:-1][:: -1 if flips[0] else 1, :: -1 if flips[1] else 1]  # the caller's frame
+    w_min, w_max = _weight_range(costs, allow_unknown, unknown_cost)
+    lut = _weight_lut(allow_unknown, unknown_cost) if costs.dtype == np.uint8 else None
+
+    def passable_at(cell: Cell) -> bool:
+        x = lut[costs[cell]] if lut is not None else costs[cell]
+        return bool(math.isfinite(x))
+
+    def passable_mask() -> np.ndarray:
+        return np.isfinite(lut[costs]) if lut is not None else np.isfinite(costs)
 
     prefix: list[Cell] = []
     passable: np.ndarray | None = None  # built only when the start or goal is blocked
-    if not math.isfinite(view[start]):
-        passable = np.isfinite(view)
+    if not passable_at(start):
+        passable = passable_mask()
         entry = _nearest_cell(passable, start, start_tolerance)
         if entry is None:
             return None
         prefix = _bresenham(start, entry)[:-1]
         start = entry
-    if not math.isfinite(view[goal]):
-        passable = np.isfinite(view) if passable is None else passable
+    if not passable_at(goal):
+        passable = passable_mask() if passable is None else passable
         snapped = _nearest_reachable(passable, start, goal, goal_tolerance)
         if snapped is None:
             return None
         goal = snapped
     if start == goal:
         return prefix + [start]
-    path = _search(half, start, goal, w_min, flips)
+    path = _search(costs, start, goal, allow_unknown, unknown_cost, w_min, w_max)
     if path is None:
         return None
     return prefix + path
@@ -246,244 +254,346 @@ def path_length(path: Sequence[Sequence[float]]) -> float:
 # ---------------------------------------------------------------------------------------------
 # internals
 
-# pred is int32 and the node index shares a 64-bit heap key with the priority's float bits.
+# pred is int32; heap keys carry a 44-bit fixed-point priority and 20 tie-break bits.
 _MAX_CELLS = 2**31 - 1
+_KEY_BITS = 44
+_TIE_BITS = 20
+# Window search: the first window is the start/goal box grown by this much (cells, and fraction of
+# their octile distance); it doubles until the optimum inside it is proven global.
+_WINDOW_MIN_MARGIN = 64
+_WINDOW_MARGIN_FRACTION = 0.5
+_STATS = {"queries": 0, "searches": 0, "whole_grid": 0}
 
 
-def _search(half: np.ndarray, start: Cell, goal: Cell, w_min: float, flips: tuple[bool, bool]) -> list[Cell] | None:
+def search_stats() -> dict[str, int]:
+    """Counts so far in this process: queries, window searches run, searches over the whole grid."""
+    return dict(_STATS)
+
+
+def _octile(dr: np.ndarray | int, dc: np.ndarray | int) -> np.ndarray | float:
+    dr, dc = np.abs(dr), np.abs(dc)
+    return np.maximum(dr, dc) + (_SQRT2 - 1.0) * np.minimum(dr, dc)
+
+
+def _search(
+    costs: np.ndarray,
+    start: Cell,
+    goal: Cell,
+    allow_unknown: bool,
+    unknown_cost: float,
+    w_min: float,
+    w_max: float,
+) -> list[Cell] | None:
     """Exact minimum-cost path between two passable cells; None when disconnected.
 
-    ``half`` is the padded (and flipped, see :func:`_flips`) grid from :func:`_half_weights`.
+    The search runs in a window around the start and goal first. A path found there is the global
+    optimum when its cost is no more than a lower bound on any path that leaves the window
+    (``w_min`` times the octile distance via the nearest cell outside it); otherwise, or when the
+    window holds no path, the window doubles, up to the whole grid. So a query's cost follows the
+    region it needs, not the size of the map.
     """
-    h, w = half.shape[0] - 2, half.shape[1] - 2
-    sr, sc = _flip_cell(start, (h, w), flips)
-    gr, gc = _flip_cell(goal, (h, w), flips)
-    cols = w + 2
-    found, cells = _astar(half, (sr + 1) * cols + sc + 1, (gr + 1) * cols + gc + 1, w_min)
-    if not found:
-        return None
-    if flips[0]:
-        cells[:, 0] = h - 1 - cells[:, 0]
-    if flips[1]:
-        cells[:, 1] = w - 1 - cells[:, 1]
-    return [(r, c) for r, c in cells.tolist()]
+    h, w = costs.shape
+    d = float(_octile(start[0] - goal[0], start[1] - goal[1]))
+    margin = max(_WINDOW_MIN_MARGIN, int(_WINDOW_MARGIN_FRACTION * d))
+    lo_r, hi_r = min(start[0], goal[0]), max(start[0], goal[0]) + 1
+    lo_c, hi_c = min(start[1], goal[1]), max(start[1], goal[1]) + 1
+    _STATS["queries"] += 1
+    if (min(h, hi_r + margin) - max(0, lo_r - margin)) * (min(w, hi_c + margin) - max(0, lo_c - margin)) > 0.5 * h * w:
+        margin = max(h, w)  # most of the grid anyway: one search over all of it
+    while True:
+        r0, r1 = max(0, lo_r - margin), min(h, hi_r + margin)
+        c0, c1 = max(0, lo_c - margin), min(w, hi_c + margin)
+        whole = (r0, r1, c0, c1) == (0, h, 0, w)
+        _STATS["searches"] += 1
+        _STATS["whole_grid"] += whole
+        half = _half_window(costs, (r0, r1, c0, c1), allow_unknown, unknown_cost)
+        cols = c1 - c0 + 2
+        s_flat = (start[0] - r0 + 1) * cols + start[1] - c0 + 1
+        g_flat = (goal[0] - r0 + 1) * cols + goal[1] - c0 + 1
+        n = half.size
+        # Fixed-point priorities: any f is below w_max * sqrt2 * cells + the largest heuristic.
+        f_bound = (w_max * _SQRT2 * n + w_min * _SQRT2 * (half.shape[0] + cols)) * 1.01 + 1.0
+        scale = float(2**_KEY_BITS - 1) / f_bound
+        cap = max(1 << 16, n // 4)
+        while True:
+            status, cost, cells = _astar(half, s_flat, g_flat, w_min, scale, cap)
+            if status != 2:
+                break
+            cap *= 4  # the heap outgrew its buffer: rare, rerun with room to spare
+        bound = math.inf if whole else _exit_bound(start, goal, (r0, r1, c0, c1), (h, w))
+        if status == 1 and cost <= w_min * bound:
+            cells[:, 0] += r0
+            cells[:, 1] += c0
+            return [(r, c) for r, c in cells.tolist()]
+        if whole:
+            return None
+        # Each cell of margin lengthens every path through the ring by at least one cell, so this
+        # margin proves the found cost optimal (unless the optimum itself leaves the window).
+        needed = math.ceil(cost / w_min - bound) + 8 if status == 1 else margin
+        margin = max(2 * margin, margin + needed)
+        grown = (min(h, hi_r + margin) - max(0, lo_r - margin)) * (min(w, hi_c + margin) - max(0, lo_c - margin))
+        if grown > 0.5 * h * w:
+            margin = max(h, w)  # nearly the whole grid: search it all at once
 
 
-def _flips(start: Cell, goal: Cell) -> tuple[bool, bool]:
-    """Row/column flips that put the start at a smaller flat index than the goal.
-
-    Heap ties (equal priority to ~2^-28 relative) pop the smaller cell index first; with the start
-    "before" the goal that steers the wavefront straight at it across uniform free space instead
-    of flooding the whole band of equally short paths.
-    """
-    return start[0] > goal[0], start[1] > goal[1]
-
-
-def _flip_cell(cell: Cell, shape: tuple[int, int], flips: tuple[bool, bool]) -> Cell:
-    r, c = cell
-    return (shape[0] - 1 - r if flips[0] else r, shape[1] - 1 - c if flips[1] else c)
+def _exit_bound(start: Cell, goal: Cell, box: tuple[int, int, int, int], shape: tuple[int, int]) -> float:
+    """Least octile length of a start-goal path through a cell just outside ``box`` (inf if none)."""
+    r0, r1, c0, c1 = box
+    best = math.inf
+    rows = np.arange(max(r0 - 1, 0), min(r1 + 1, shape[0]))
+    cols = np.arange(max(c0 - 1, 0), min(c1 + 1, shape[1]))
+    ring: list[tuple[np.ndarray, np.ndarray]] = []
+    if r0 > 0:
+        ring.append((np.full(cols.size, r0 - 1), cols))
+    if r1 < shape[0]:
+        ring.append((np.full(cols.size, r1), cols))
+    if c0 > 0:
+        ring.append((rows, np.full(rows.size, c0 - 1)))
+    if c1 < shape[1]:
+        ring.append((rows, np.full(rows.size, c1)))
+    for rr, cc in ring:
+        if rr.size:
+            total = _octile(rr - start[0], cc - start[1]) + _octile(rr - goal[0], cc - goal[1])
+            best = min(best, float(np.min(total)))
+    return best
 
 
 @njit(cache=True, nogil=True)
-def _astar(half: np.ndarray, s: int, t: int, w_min: float) -> tuple[bool, np.ndarray]:  # pragma: no cover - jit
-    """Goal-seeded A* over padded half weights; ``s``, ``t`` are flat indices into ``half``.
+def _astar(
+    half: np.ndarray, s: int, t: int, w_min: float, scale: float, cap: int
+) -> tuple[int, float, np.ndarray]:  # pragma: no cover - jit
+    """A* from ``s`` to ``t`` over padded half weights; ``s``, ``t`` are flat indices into ``half``.
 
-    The wavefront grows from the goal ``t`` in order of potential + ``w_min`` * octile distance to
-    the start (admissible and consistent for steps costing length times mean weight >= w_min);
-    once the start is popped its potential is optimal. The heap holds one uint64 per entry: the
-    float64 bits of the priority (monotone for non-negative floats) with the low mantissa bits
-    replaced by the cell index, so ordering is exact to 2^-(52 - index bits) relative and a pop
-    is one compare per child. No closed set: a popped entry is stale when the cell's current key
-    is smaller; a cell improved later is simply pushed (and expanded) again.
+    Priority: potential (cost from the start) + ``w_min`` * octile distance to the goal, an
+    admissible and consistent bound for steps costing length times mean weight >= w_min. The binary
+    heap holds uint64 keys (the priority in 44-bit fixed point, then the Chebyshev distance to the
+    goal in cells, so equal priorities pop the node nearest the goal first: no flooding of plateaus
+    of equal cost) beside int32 cells. A cell is expanded when its newest entry pops; older entries
+    of it (pushed before it was reached more cheaply) are stale and skipped.
 
     Returns:
-        (found, path) with path an Nx2 int64 array of unpadded (row, col) from start to goal.
+        (status, cost, path): status 1 found, 0 no path, 2 the heap needs more than ``cap``
+        entries; path an Nx2 int64 array of unpadded (row, col) from start to goal.
     """
     rows, cols = half.shape
     flat = half.ravel()
     n = rows * cols
-    bits = 1
-    while (1 << bits) < n:
-        bits += 1
-    low = np.uint64((1 << bits) - 1)
-    high = ~low
-    s_row = s // cols
-    s_col = s - s_row * cols
+    t_row = t // cols
+    t_col = t - t_row * cols
     diag = math.sqrt(2.0)
-    octile_k = diag - 1.0
-    offs = np.array([-cols - 1, -cols, -cols + 1, -1, 1, cols - 1, cols, cols + 1], dtype=np.int64)
-    lens = np.array([diag, 1.0, diag, 1.0, 1.0, diag, 1.0, diag], dtype=np.float64)
-    d_rows = np.array([-1, -1, -1, 0, 0, 1, 1, 1], dtype=np.int64)
-    d_cols = np.array([-1, 0, 1, -1, 1, -1, 0, 1], dtype=np.int64)
+    okk = (diag - 1.0) * w_min
+    tie_max = (1 << 20) - 1
+    inv_cols = 1.0 / cols
     pot = np.full(n, np.inf, dtype=np.float64)
     pred = np.empty(n, dtype=np.int32)
-    fbuf = np.empty(1, dtype=np.float64)
-    fbits = fbuf.view(np.uint64)  # float64 -> uint64 bit cast
-
-    cap = 1 << 14
-    heap = np.empty(cap, dtype=np.uint64)  # 4-ary min-heap
-    t_row = t // cols
-    dr = abs(t_row - s_row)
-    dc = abs(t - t_row * cols - s_col)
-    fbuf[0] = (max(dr, dc) + octile_k * min(dr, dc)) * w_min
-    pot[t] = 0.0
-    pred[t] = -1
-    heap[0] = (fbits[0] & high) | np.uint64(t)
+    closed = np.zeros(n, dtype=np.uint8)
+    hk = np.empty(cap, dtype=np.uint64)
+    hv = np.empty(cap, dtype=np.int32)
+    s_row = s // cols
+    dr = abs(s_row - t_row)
+    dc = abs(s - s_row * cols - t_col)
+    hs = max(dr, dc) * w_min + okk * min(dr, dc)
+    pot[s] = 0.0
+    pred[s] = -1
+    hk[0] = np.uint64((np.int64(hs * scale) << 20) | min(max(dr, dc), tie_max))
+    hv[0] = s
     size = 1
     found = False
     while size > 0:
-        top = heap[0]
+        u = np.int64(hv[0])
         size -= 1
         if size > 0:
-            last = heap[size]
+            lk = hk[size]
+            lv = hv[size]
             i = 0
             while True:
-                first = 4 * i + 1
-                if first >= size:
+                c = 2 * i + 1
+                if c >= size:
                     break
-                best = first
-                best_key = heap[first]
-                end = min(first + 4, size)
-                for ch in range(first + 1, end):
-                    if heap[ch] < best_key:
-                        best = ch
-                        best_key = heap[ch]
-                if best_key < last:
-                    heap[i] = best_key
-                    i = best
+                ck = hk[c]
+                if c + 1 < size:
+                    k2 = hk[c + 1]
+                    if k2 < ck:
+                        c += 1
+                        ck = k2
+                if ck < lk:
+                    hk[i] = ck
+                    hv[i] = hv[c]
+                    i = c
                 else:
                     break
-            heap[i] = last
-        u = np.int64(top & low)
-        u_row = u // cols
-        u_col = u - u_row * cols
-        pu = pot[u]
-        dr = abs(u_row - s_row)
-        dc = abs(u_col - s_col)
-        fbuf[0] = pu + (max(dr, dc) + octile_k * min(dr, dc)) * w_min
-        if ((fbits[0] & high) | np.uint64(u)) < top:
+            hk[i] = lk
+            hv[i] = lv
+        if closed[u]:
             continue  # stale: the cell was reached more cheaply after this entry was pushed
-        if u == s:
+        closed[u] = 1
+        pu = pot[u]
+        u_row = np.int64((u + 0.5) * inv_cols)  # exact: the fraction stays within (0, 1)
+        u_col = u - u_row * cols
+        if u == t:
             found = True
             break
         wu = np.float64(flat[u])
         for k in range(8):
-            v = u + offs[k]
-            pv = pu + lens[k] * (wu + np.float64(flat[v]))  # inf on impassable cells and the border
+            if k == 0:
+                v = u - cols - 1
+                rr = u_row - 1
+                cc = u_col - 1
+                ln = diag
+            elif k == 1:
+                v = u - cols
+                rr = u_row - 1
+                cc = u_col
+                ln = 1.0
+            elif k == 2:
+                v = u - cols + 1
+                rr = u_row - 1
+                cc = u_col + 1
+                ln = diag
+            elif k == 3:
+                v = u - 1
+                rr = u_row
+                cc = u_col - 1
+                ln = 1.0
+            elif k == 4:
+                v = u + 1
+                rr = u_row
+                cc = u_col + 1
+                ln = 1.0
+            elif k == 5:
+                v = u + cols - 1
+                rr = u_row + 1
+                cc = u_col - 1
+                ln = diag
+            elif k == 6:
+                v = u + cols
+                rr = u_row + 1
+                cc = u_col
+                ln = 1.0
+            else:
+                v = u + cols + 1
+                rr = u_row + 1
+                cc = u_col + 1
+                ln = diag
+            pv = pu + ln * (wu + np.float64(flat[v]))  # inf on impassable cells and the border
             if pv < pot[v]:
                 pot[v] = pv
                 pred[v] = u
-                dr = abs(u_row + d_rows[k] - s_row)
-                dc = abs(u_col + d_cols[k] - s_col)
-                fbuf[0] = pv + (max(dr, dc) + octile_k * min(dr, dc)) * w_min
-                key = (fbits[0] & high) | np.uint64(v)
+                closed[v] = 0  # reopened if it was expanded (only through quantised priorities)
+                dr = abs(rr - t_row)
+                dc = abs(cc - t_col)
+                big = max(dr, dc)
+                key = np.uint64(
+                    (np.int64((pv + (big * w_min + okk * min(dr, dc))) * scale) << 20) | min(big, tie_max)
+                )
                 if size == cap:
-                    cap *= 2
-                    grown = np.empty(cap, dtype=np.uint64)
-                    grown[:size] = heap[:size]
-                    heap = grown
+                    return 2, math.inf, np.empty((0, 2), dtype=np.int64)
                 i = size
                 size += 1
                 while i > 0:
-                    parent = (i - 1) >> 2
-                    parent_key = heap[parent]
-                    if key < parent_key:
-                        heap[i] = parent_key
-                        i = parent
+                    p = (i - 1) >> 1
+                    pk = hk[p]
+                    if key < pk:
+                        hk[i] = pk
+                        hv[i] = hv[p]
+                        i = p
                     else:
                         break
-                heap[i] = key
+                hk[i] = key
+                hv[i] = v
     if not found:
-        return False, np.empty((0, 2), dtype=np.int64)
+        return 0, math.inf, np.empty((0, 2), dtype=np.int64)
     count = 1
-    node = s
-    while node != t:
+    node = t
+    while node != s:
         node = pred[node]
         count += 1
     path = np.empty((count, 2), dtype=np.int64)
-    node = s
-    for i in range(count):
+    node = t
+    for i in range(count - 1, -1, -1):
         r = node // cols
         path[i, 0] = r - 1
         path[i, 1] = node - r * cols - 1
-        if i + 1 < count:
+        if i > 0:
             node = pred[node]
-    return True, path
+    return 1, pot[t], path
 
 
 @njit(cache=True, nogil=True)
-def _pad_lut(
-    costs: np.ndarray, lut: np.ndarray, flip_r: bool, flip_c: bool
-) -> tuple[np.ndarray, float]:  # pragma: no cover - jit
-    """Half weights ``0.5 * lut[cost]`` (float32) in an impassable border, and the cheapest weight.
-
-    Rows and/or columns are flipped as asked (see :func:`_flips`).
-    """
-    h, w = costs.shape
+def _pad_lut(costs: np.ndarray, lut: np.ndarray, r0: int, r1: int, c0: int, c1: int) -> np.ndarray:  # pragma: no cover
+    """Half weights ``0.5 * lut[cost]`` (float32) of rows r0:r1, cols c0:c1 in an impassable border."""
+    h, w = r1 - r0, c1 - c0
     half = np.full((h + 2, w + 2), np.inf, dtype=np.float32)
     hl = (np.float32(0.5) * lut).astype(np.float32)
-    present = np.zeros(256, dtype=np.bool_)
     for r in range(h):
-        rr = h - r if flip_r else r + 1
         for c in range(w):
-            k = costs[r, c]
-            present[k] = True
-            half[rr, w - c if flip_c else c + 1] = hl[k]
-    w_min = np.inf
-    for k in range(256):
-        if present[k] and lut[k] < w_min:
-            w_min = np.float64(lut[k])
-    return half, w_min
+            half[r + 1, c + 1] = hl[costs[r0 + r, c0 + c]]
+    return half
 
 
 @njit(cache=True, nogil=True)
-def _pad_float(
-    weights: np.ndarray, flip_r: bool, flip_c: bool
-) -> tuple[np.ndarray, float, bool]:  # pragma: no cover - jit
-    """Half weights of float weights (same dtype, non-finite -> impassable) in an impassable border.
-
-    Rows and/or columns are flipped as asked (see :func:`_flips`).
-
-    Returns:
-        (half, cheapest finite weight, whether any weight is NaN).
-    """
-    h, w = weights.shape
+def _pad_float(weights: np.ndarray, r0: int, r1: int, c0: int, c1: int) -> np.ndarray:  # pragma: no cover - jit
+    """Half weights of float weights (same dtype, non-finite -> impassable) in an impassable border."""
+    h, w = r1 - r0, c1 - c0
     half = np.full((h + 2, w + 2), np.inf, dtype=weights.dtype)
-    w_min = np.inf
-    has_nan = False
     for r in range(h):
-        rr = h - r if flip_r else r + 1
+        for c in range(w):
+            x = weights[r0 + r, c0 + c]
+            if np.isfinite(x):
+                half[r + 1, c + 1] = x * 0.5
+    return half
+
+
+@njit(cache=True, nogil=True)
+def _float_range(weights: np.ndarray) -> tuple[float, float, bool]:  # pragma: no cover - jit
+    """(cheapest finite weight, dearest finite weight, whether any weight is NaN)."""
+    w_min = np.inf
+    w_max = 0.0
+    has_nan = False
+    h, w = weights.shape
+    for r in range(h):
         for c in range(w):
             x = weights[r, c]
             if np.isfinite(x):
-                half[rr, w - c if flip_c else c + 1] = x * 0.5
                 if x < w_min:
                     w_min = np.float64(x)
+                if x > w_max:
+                    w_max = np.float64(x)
             elif np.isnan(x):
                 has_nan = True
-    return half, w_min, has_nan
+    return w_min, w_max, has_nan
 
 
-def _half_weights(
-    costs: np.ndarray, allow_unknown: bool, unknown_cost: float, flips: tuple[bool, bool] = (False, False)
-) -> tuple[np.ndarray, float]:
-    """Validate a costmap or float weights; return padded half weights and the cheapest weight."""
+def _weight_range(costs: np.ndarray, allow_unknown: bool, unknown_cost: float) -> tuple[float, float]:
+    """Validate a costmap or float weights; return the cheapest and dearest finite weights."""
     _check_array(costs)
     if costs.size >= _MAX_CELLS:
         raise PlannerError(f"a {costs.shape[0]}x{costs.shape[1]} grid is too large for the planner (< 2^31 cells)")
     if costs.dtype == np.uint8:
+        # Weights grow with the cost, so cost 0 bounds them from below whether or not it occurs.
         lut = _weight_lut(allow_unknown, unknown_cost)
-        half, w_min = _pad_lut(np.ascontiguousarray(costs), lut, flips[0], flips[1])
-    elif np.issubdtype(costs.dtype, np.floating):
+        finite = lut[np.isfinite(lut)]
+        return float(finite.min()), float(finite.max())
+    if np.issubdtype(costs.dtype, np.floating):
         arr = costs if costs.dtype in (np.float32, np.float64) else costs.astype(np.float64)
-        half, w_min, has_nan = _pad_float(np.ascontiguousarray(arr), flips[0], flips[1])
+        w_min, w_max, has_nan = _float_range(arr)
         if math.isfinite(w_min) and w_min <= 0:
             raise PlannerError(f"float weights must be positive (inf for impassable), min is {w_min}")
         if has_nan:
             raise PlannerError("float weights contain NaN")
-    else:
-        raise PlannerError(f"costs must be a uint8 costmap or float weights, got {costs.dtype}")
-    return half, (w_min if math.isfinite(w_min) else 1.0)
+        return (w_min, w_max) if math.isfinite(w_min) else (1.0, 1.0)
+    raise PlannerError(f"costs must be a uint8 costmap or float weights, got {costs.dtype}")
+
+
+def _half_window(
+    costs: np.ndarray, box: tuple[int, int, int, int], allow_unknown: bool, unknown_cost: float
+) -> np.ndarray:
+    """Padded half weights of the window ``box`` = (r0, r1, c0, c1) of a validated costmap."""
+    r0, r1, c0, c1 = box
+    if costs.dtype == np.uint8:
+        return _pad_lut(costs, _weight_lut(allow_unknown, unknown_cost), r0, r1, c0, c1)
+    arr = costs if costs.dtype in (np.float32, np.float64) else costs.astype(np.float64)
+    return _pad_float(arr, r0, r1, c0, c1)
 
 
 def _weight_lut(allow_unknown: bool, unknown_cost: float) -> np.ndarray:
