@@ -1,5 +1,8 @@
 """A staff directory for goals given as names ("Dr. Lee" -> room "103"), like a building's web page.
 
+It also says which department a room belongs to (its zone: "Radiology"), which links a department
+sign ("Radiology ->") to the goal.
+
 Lookups take modelled time (``latency`` robot seconds), which the episode counts in its duration.
 """
 
@@ -32,8 +35,11 @@ class StaffDirectory:
             raise ValueError(f"directory latency must be >= 0 s, got {latency}")
         self.latency = latency
         self._entries: dict[str, tuple[str, str]] = {}
+        self._departments: dict[str, str] = {}
         for floor in plan.floors:
             for room in floor.rooms:
+                if room.zone:
+                    self._departments[room.number] = room.zone
                 if room.occupant:
                     self._add(room.occupant, room.number)
         for name, number in plan.staff.items():
@@ -50,6 +56,11 @@ class StaffDirectory:
     def names(self) -> list[str]:
         """Full names listed, sorted."""
         return sorted({full for full, _ in self._entries.values()})
+
+    def department(self, room: str) -> str | None:
+        """The department (the room's zone, capitalised) a room belongs to, or None."""
+        zone = self._departments.get(str(room))
+        return zone[:1].upper() + zone[1:] if zone else None
 
     def lookup(self, name: str) -> str | None:
         """The room number of ``name`` (case-insensitive; ``"Dr. Lee"``, ``"lee"``), or None."""

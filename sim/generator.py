@@ -96,6 +96,26 @@ _SURNAMES = [
     "Olsen",
     "Bauer",
 ]
+_DEPARTMENTS = [
+    "Radiology",
+    "Cardiology",
+    "Oncology",
+    "Pediatrics",
+    "Neurology",
+    "Orthopedics",
+    "Dermatology",
+    "Urology",
+    "Pharmacy",
+    "Laboratory",
+    "Admissions",
+    "Physiotherapy",
+    "Nephrology",
+    "Geriatrics",
+    "Surgery",
+    "Maternity",
+    "Psychiatry",
+    "Dialysis",
+]
 _FIRST = ["Ada", "Ben", "Carla", "Dev", "Elif", "Femi", "Gus", "Hana", "Ivo", "Jun", "Kai", "Lena", "Milo", "Nia"]
 _POSTERS = [
     "Flu clinic 3-5 pm",
@@ -126,7 +146,9 @@ class Style:
             ``loop``); None draws one per corridor.
         wing_pattern: the same for the wings only (None: as ``pattern``).
         suffix_rate: probability that a room beside another becomes its lettered sub-room (``3027A``).
-        signs: ``ranges`` (rows list room ranges) or ``none`` (no signs on any floor).
+        signs: ``ranges`` (rows list room ranges), ``departments`` (rows name departments, one per
+            wing and spine segment; the staff directory links staff to rooms and departments) or
+            ``none`` (no signs on any floor).
         elevator: ``spine`` (on the spine corridor) or ``lobby`` (at the far end of the last wing:
             off-centre, in a lobby off the spine).
         elevator_rows: signs also point to the elevator (multi-floor buildings).
@@ -160,6 +182,7 @@ STYLES: dict[str, Style] = {
         Style("nosigns", label_format="plain", signs="none", knows_fraction=0.4),
         Style("lobby", label_format="dashed", elevator="lobby", elevator_rows=True),
         Style("partial", label_format="blocks", knows_fraction=0.25, elevator_rows=True),
+        Style("departments", label_format="plain", signs="departments", elevator_rows=True),
     )
 }
 """Building styles for ``world generate --style`` (``classic`` is the generator as it always was)."""
@@ -487,6 +510,8 @@ def generate(
     if style not in STYLES:
         raise ValueError(f"unknown style {style!r}; choose one of {', '.join(STYLES)}")
     st = STYLES[style]
+    if st.signs == "departments" and wings == 0 and per[0] >= 6:
+        wings = 1  # departments are wings and spine segments: a single corridor would have one
     if st.label_format == "rooms" and rooms > 999:
         raise ValueError(f"style 'rooms' numbers the whole building 1..999 (got {rooms} rooms)")
     wings = min(wings, max(per[0] // 3, 0))
@@ -509,6 +534,18 @@ def generate(
         if pattern:
             corridor_pattern[ci] = pattern
     global_counter = 1
+    if st.signs == "departments":
+        # One department per wing and per spine segment between junctions.
+        names = list(srng.permutation(_DEPARTMENTS))
+        junctions = sorted(w[0] for w in sk.wings if w is not None)
+        n_seg = len(junctions) + 1
+        seg_names = [str(names[k % len(names)]) for k in range(n_seg)]
+        wing_names = [str(names[(n_seg + k) % len(names)]) for k in range(len(sk.corridors))]
+
+        def department(slot: _Slot) -> str:
+            if slot.corridor > 0:
+                return wing_names[slot.corridor]
+            return seg_names[sum(1 for j in junctions if j < slot.anchor)]
     zone_of = ["reception"] + [_ZONES[int(i)] for i in rng.integers(0, len(_ZONES), len(sk.corridors) - 1)]
     if len(sk.corridors) > 1 and "consultation" not in zone_of:
         zone_of[1] = "consultation"
@@ -551,7 +588,9 @@ def generate(
         for i in sorted(numbers, key=lambda i: _split_key(numbers[i])):
             s = sk.slots[i]
             zone = "stairs" if s.side == 2 and frng.random() < 0.6 else zone_of[s.corridor]
-            kinds = _KINDS[zone]
+            if st.signs == "departments":
+                zone = department(s)
+            kinds = _KINDS.get(zone, ["office", "examination", "office"])
             floor_rooms.append(
                 Room(
                     number=numbers[i],
@@ -579,7 +618,10 @@ def generate(
         signs = (
             []
             if st.signs == "none"
-            else _make_signs(sk, level, floor_rooms, ordered, slot_of, with_zone_words, st.elevator_rows and floors > 1)
+            else _make_signs(
+                sk, level, floor_rooms, ordered, slot_of, with_zone_words, st.elevator_rows and floors > 1,
+                departments=st.signs == "departments",
+            )
         )
         taken = [(s.pos[0], s.pos[1]) for s in signs]
         posters = _make_posters(frng, sk, level, floor_rooms, taken)
@@ -594,8 +636,6 @@ def generate(
     ]
     spine = sk.corridors[0]
     start_x = round(float(rng.uniform(1.0, min(spine[2] - 1.0, 12.0))), 2)
-    start_floor = next(f for f in plan_floors if f.level == levels[0])
-    start_x = _start_clear_of_people(start_x, CORRIDOR_WIDTH / 2, start_floor.npcs, spine)
     start_floor = next(f for f in plan_floors if f.level == levels[0])
     start_x = _start_clear_of_people(start_x, CORRIDOR_WIDTH / 2, start_floor.npcs, spine)
     # Never start inside a person: step along the spine until 0.7 m clear of everyone on the floor.
@@ -635,19 +675,6 @@ def _start_clear_of_people(x: float, y: float, npcs: Sequence[Npc], spine: Rect,
     return x
 
 
-def _start_clear_of_people(x: float, y: float, npcs: Sequence[Npc], spine: Rect, clearance: float = 1.0) -> float:
-    """The start x nearest ``x`` along the spine that is ``clearance`` metres from every person on the floor.
-
-    The robot must not start inside an NPC (``world generate --seed 3 --rooms 40`` once did, 4 cm off).
-    """
-    lo, hi = spine[0] + 1.0, spine[2] - 1.0
-    for k in range(0, 2 * int((hi - lo) / 0.25) + 2):
-        cand = round(x + (k + 1) // 2 * 0.25 * (1 if k % 2 else -1), 2)
-        if lo <= cand <= hi and all(math.dist(n.pos, (cand, y)) >= clearance for n in npcs):
-            return cand
-    return x
-
-
 def _make_signs(
     sk: _Skeleton,
     level: int,
@@ -656,10 +683,12 @@ def _make_signs(
     slot_of: dict[str, _Slot],
     zone_words: bool,
     elevator_rows: bool = False,
+    departments: bool = False,
 ) -> list[Sign]:
     """One sign per junction (or one on the spine when there are no wings), rows by direction.
 
-    With ``elevator_rows`` every sign also has an ``Elevator`` row pointing to the nearest elevator.
+    With ``elevator_rows`` every sign also has an ``Elevator`` row pointing to the nearest elevator;
+    with ``departments`` the rows name the departments (room zones) that way instead of ranges.
     """
     zone_by_number = {r.number: r.zone for r in floor_rooms}
     specs = list(sk.signs)
@@ -688,6 +717,10 @@ def _make_signs(
         rows: list[SignRow] = []
         for direction in sorted(groups, key=lambda d: (d != 90.0 and d != -90.0, d)):
             arrow = _arrow_for(facing, direction)
+            if departments:
+                for dept in sorted({zone_by_number[n] for n in groups[direction]}):
+                    rows.append(SignRow(arrow=arrow, text=dept))
+                continue
             for run in _runs(groups[direction], ordered):
                 text = run
                 if zone_words:
@@ -939,7 +972,11 @@ def _floor_sign_problems(
                 if not ok:
                     problems.append(f"{sign.id} row {row.text!r}: the arrow {row.arrow} leads to no elevator first")
                 continue
-            for num in rooms_in_text(row.text, all_numbers):
+            named = rooms_in_text(row.text, all_numbers)
+            if not named:
+                # A department row names the rooms of that department (zone) on this floor.
+                named = [r.number for r in floor.rooms if r.zone and r.zone.lower() == row.text.strip().lower()]
+            for num in named:
                 f2, room = plan.room(num)
                 if f2.level == floor.level:
                     targets = [cell(*door_outside(room.rect, room.door, plan.wall_thickness))]

@@ -69,7 +69,12 @@ class LookUpDirectory(RobotBehaviour):
         room = self.directory.lookup(self._query)
         self.log.write("directory", name=self._query, room=room, latency=float(getattr(self.directory, "latency", 0.0)))
         landmark = self.read(keys.LANDMARK)
-        note = f"{self._query} is in room {room}." if room else f"{self._query} is not in the staff directory."
+        department_of = getattr(self.directory, "department", None)
+        dept = department_of(room) if (room and callable(department_of)) else None
+        if room:
+            note = f"{self._query} is in room {room}" + (f", department {dept}." if dept else ".")
+        else:
+            note = f"{self._query} is not in the staff directory."
         if self.bank is not None and landmark is not None:
             try:
                 self.bank.attach(landmark, note=note)

@@ -95,3 +95,27 @@ def test_goal_on_another_floor_explores_instead_of_reading_doors():
     lms.append(Landmark("elevator_0", ELEVATOR, (20.0, 0.0, 1.0)))
     d = SymbolicReasoner().choose("Room B-219", Snapshot(lms, robot=Pose2D(1.0, 1.2), floor=1))
     assert d.rule == "elevator"
+
+
+def test_department_cue_links_a_department_sign_to_the_goal():
+    from reasonnav.vlm.cues.department import goal_department, names_department
+
+    directory = Landmark("directory_0", "directory", (0.0, 0.0, 0.0), visited=True,
+                         info={"note": "Dr. Kim is in room 214, department Radiology."})
+    assert goal_department(parse_label("Room 214"), [directory]) == "Radiology"
+    assert goal_department(parse_label("Room 215"), [directory]) is None
+    assert names_department("Radiology", "radiology") and not names_department("Radiology West", "West Wing")
+    directions = empty_directions()
+    directions["West"] = ["Radiology"]
+    directions["East"] = ["Cardiology", "Elevator"]
+    lms = [
+        directory,
+        Landmark("sign_0", SIGN, (0.0, 0.0, 1.6), visited=True, info={"directions": directions}),
+        Landmark("frontier_w", FRONTIER, (-9.0, 1.2, 0.0)),
+        Landmark("frontier_e", FRONTIER, (9.0, 1.2, 0.0)),
+    ]
+    d = SymbolicReasoner().choose("Room 214", Snapshot(lms, robot=Pose2D(1.0, 1.2), floor=2))
+    assert lms[d.index].id == "frontier_w" and "Radiology" in d.reasoning, d.reasoning
+    # Without the directory's note the department sign says nothing about the goal.
+    d = SymbolicReasoner().choose("Room 214", Snapshot(lms[1:], robot=Pose2D(1.0, 1.2), floor=2))
+    assert "Radiology" not in d.reasoning

@@ -150,8 +150,13 @@ def test_styles_validate_and_signs_are_right(style: str, seed: int, rooms: int, 
             assert not floor.signs
             continue
         for sign in floor.signs:
-            covered = {n for row in sign.rows for n in rooms_in_text(row.text, numbers)}
-            assert covered == {r.number for r in floor.rooms}, (sign.id, [r.text for r in sign.rows])
+            if STYLES[style].signs == "departments":
+                # Rows name departments: every department of the floor, each in one direction.
+                depts = [r.text for r in sign.rows if r.text != "Elevator"]
+                assert sorted(depts) == sorted({r.zone for r in floor.rooms}), sign.id
+            else:
+                covered = {n for row in sign.rows for n in rooms_in_text(row.text, numbers)}
+                assert covered == {r.number for r in floor.rooms}, (sign.id, [r.text for r in sign.rows])
             elevator_rows = [r for r in sign.rows if r.text == "Elevator"]
             assert len(elevator_rows) == (1 if floors > 1 and STYLES[style].elevator_rows else 0)
     if style == "rooms":

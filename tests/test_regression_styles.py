@@ -2,7 +2,7 @@
 
 A reasoner change that breaks any of them cannot land unnoticed. Run with
 ``python -m pytest -m slow tests/test_regression_styles.py`` (about 1-2 CPU minutes per episode).
-The style tasks are from the development split of the ``styles`` suite (seeds 1001-1024), never
+The style tasks are from the development split of the ``styles`` suite (seeds 1001-1026), never
 from the held-out report split.
 """
 
@@ -30,6 +30,7 @@ STYLE_TASKS = {
     "nosigns": "d19",
     "lobby": "d21",
     "partial": "d23",
+    "departments": "d25",
 }
 
 
@@ -49,7 +50,7 @@ def test_style_tasks_cover_every_style():
     assert set(STYLE_TASKS) == set(STYLES) - {"classic"}
     for style, task_id in STYLE_TASKS.items():
         assert f"style={style}" in by_id[task_id].world
-        assert 1001 <= int(by_id[task_id].world.split("seed=")[1].split(",")[0]) <= 1024
+        assert 1001 <= int(by_id[task_id].world.split("seed=")[1].split(",")[0]) <= 1026
 
 
 @pytest.mark.slow

@@ -62,7 +62,8 @@ def test_decision_node_chooses_the_directory_and_the_lookup_runs_on_the_clock(tm
         assert decision["category"] == "directory" and "staff directory" in decision["reasoning"]
         # On the episode clock: the decision's latency, then the lookup's.
         assert lookup["room"] == "103" and lookup["t"] >= t0 + 2.0 + 3.0 - 0.2
-        assert agent.bank.get("directory_0").info["note"] == "Dr. Lee is in room 103."
+        zone = plan.room("103")[1].zone
+        assert agent.bank.get("directory_0").info["note"] == f"Dr. Lee is in room 103, department {zone.capitalize()}."
     finally:
         robot.close()
 

@@ -48,6 +48,7 @@ from reasonnav.perception.landmarks import (
     cardinal_to_yaw,
 )
 from reasonnav.types import OccupancyGrid, Pose2D, wrap_angle
+from reasonnav.vlm.cues.department import goal_department, names_department
 from reasonnav.vlm.cues.floor import elevator_sign
 from reasonnav.vlm.cues.series import series_evidence
 
@@ -475,6 +476,12 @@ class SymbolicReasoner:
         # 2. Signs listing the target.
         if goal is not None:
             sign_hit = self._sign_direction(goal, lms, robot)
+            # Department cue: no row lists the goal, but the directory named its department.
+            dept = goal_department(goal, lms) if sign_hit is None else None
+            if dept is not None:
+                sign_hit = self._sign_direction(goal, lms, robot, match=lambda t: names_department(t, dept))
+                if sign_hit is not None:
+                    reasons.append(f"the directory puts {name} in {dept}")
             if sign_hit is not None:
                 sign_i, cardinal, text = sign_hit
                 origin = lms[sign_i].xy
@@ -752,8 +759,12 @@ class SymbolicReasoner:
         return i, why + f"; landmark {i}, a {lms[i].category}, is the furthest step along that way"
 
     # -- rules -------------------------------------------------------------------------------
-    def _sign_direction(self, goal: RoomNumber, lms: list[Landmark], robot: Pose2D) -> tuple[int, str, str] | None:
+    def _sign_direction(
+        self, goal: RoomNumber, lms: list[Landmark], robot: Pose2D, match=None
+    ) -> tuple[int, str, str] | None:
         """(sign index, cardinal, row text) for the sign to follow now.
+
+        ``match(row_text)`` says whether a row leads to the goal (default: the row lists it).
 
         Among visited signs whose rows list the goal, one that points at another of them (the next
         junction's sign, which the robot reached by following it) is superseded by it; of the signs
@@ -768,7 +779,8 @@ class SymbolicReasoner:
             found = None
             for cardinal in CARDINALS:
                 for text in directions.get(cardinal, []) or []:
-                    if found is None and text_mentions(text, goal):
+                    hit = match(text) if match is not None else text_mentions(text, goal)
+                    if found is None and hit:
                         found = (i, cardinal, str(text))
             if found is not None:
                 hits.append(found)

@@ -3,13 +3,15 @@
 # an elevator in a lobby at the end of a wing, people who know little; sizes small (16 rooms),
 # about 80 m (40 rooms), 200+ rooms and 3 floors (goal on another floor).
 #
-# FIXED SPLIT (docs/benchmark.md): tasks d01-d24 use generator seeds 1001-1024 and are the
-# development set (look at these episodes when changing the reasoner); tasks r01-r24 use seeds
-# 2001-2024, the same styles and sizes, and are the held-out report set: no rule is tuned on them,
-# report their figures. Do not move a task between the ranges.
+# FIXED SPLIT (docs/benchmark.md): tasks d01-d26 use generator seeds 1001-1026 and are the
+# development set (look at these episodes when changing the reasoner); tasks r01-r26 use seeds
+# 2001-2026, the same styles and sizes, and are the held-out report set: no rule is tuned on them,
+# report their figures. Do not move a task between the ranges. The department tasks (25, 26) have
+# staff-name goals (the staff member farthest from the start, on another floor for 3 floors): the
+# directory gives room and department, department signs give the way.
 name: styles
 tasks:
-  # development split, seeds 1001-1024
+  # development split, seeds 1001-1026
   - {id: d01, world: "generate:seed=1001,rooms=16,floors=1,style=letters", goal: "auto-far"}  # letters, small
   - {id: d02, world: "generate:seed=1002,rooms=40,floors=1,style=letters", goal: "auto-far"}  # letters, 80m
   - {id: d03, world: "generate:seed=1003,rooms=40,floors=1,style=dashed", goal: "auto-far"}  # dashed, 80m
@@ -34,7 +36,9 @@ tasks:
   - {id: d22, world: "generate:seed=1022,rooms=120,floors=3,style=lobby", goal: "auto-other-floor"}  # lobby, 3floors-big
   - {id: d23, world: "generate:seed=1023,rooms=40,floors=1,style=partial", goal: "auto-far"}  # partial, 80m
   - {id: d24, world: "generate:seed=1024,rooms=60,floors=3,wings=1,style=partial", goal: "auto-other-floor"}  # partial, 3floors
-  # report split, seeds 2001-2024
+  - {id: d25, world: "generate:seed=1025,rooms=40,floors=1,style=departments", goal: "Dr. Rossi"}  # departments, 80m
+  - {id: d26, world: "generate:seed=1026,rooms=60,floors=3,wings=1,style=departments", goal: "Dr. Kim"}  # departments, 3floors
+  # report split, seeds 2001-2026
   - {id: r01, world: "generate:seed=2001,rooms=16,floors=1,style=letters", goal: "auto-far"}  # letters, small
   - {id: r02, world: "generate:seed=2002,rooms=40,floors=1,style=letters", goal: "auto-far"}  # letters, 80m
   - {id: r03, world: "generate:seed=2003,rooms=40,floors=1,style=dashed", goal: "auto-far"}  # dashed, 80m
@@ -59,3 +63,5 @@ tasks:
   - {id: r22, world: "generate:seed=2022,rooms=120,floors=3,style=lobby", goal: "auto-other-floor"}  # lobby, 3floors-big
   - {id: r23, world: "generate:seed=2023,rooms=40,floors=1,style=partial", goal: "auto-far"}  # partial, 80m
   - {id: r24, world: "generate:seed=2024,rooms=60,floors=3,wings=1,style=partial", goal: "auto-other-floor"}  # partial, 3floors
+  - {id: r25, world: "generate:seed=2025,rooms=40,floors=1,style=departments", goal: "Dr. Larsen"}  # departments, 80m
+  - {id: r26, world: "generate:seed=2026,rooms=60,floors=3,wings=1,style=departments", goal: "Dr. Mendes"}  # departments, 3floors
