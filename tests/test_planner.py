@@ -78,15 +78,11 @@ def test_path_cost_matches_exact_shortest_path_on_random_grids() -> None:
     assert checked >= 8
 
 
-def test_large_grid_matches_full_unbounded_search() -> None:
-    # The crop/limit speed-ups must not change the optimum: compare with a full scipy Dijkstra.
+def _scipy_graph(weights: np.ndarray):  # noqa: ANN202 - scipy sparse matrix
+    """The planner's 8-connected graph with its edge costs, for scipy's exact Dijkstra."""
     from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import dijkstra
 
-    rng = np.random.default_rng(3)
-    h, w = 120, 150
-    costs = _random_costs(rng, h, w, density=0.3)
-    weights = weights_from_costs(costs).astype(np.float64)
+    h, w = weights.shape
     idx = np.arange(h * w).reshape(h, w)
     rows, cols, vals = [], [], []
     for dr, dc in ((0, 1), (1, 0), (1, 1), (1, -1)):
@@ -98,8 +94,19 @@ def test_large_grid_matches_full_unbounded_search() -> None:
         rows += [a.ravel()[ok], b.ravel()[ok]]
         cols += [b.ravel()[ok], a.ravel()[ok]]
         vals += [val[ok], val[ok]]
-    graph = coo_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(h * w, h * w))
-    graph = graph.tocsr()
+    data = (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols)))
+    return coo_matrix(data, shape=(h * w, h * w)).tocsr()
+
+
+def test_large_grid_matches_full_unbounded_search() -> None:
+    # The crop/limit speed-ups must not change the optimum: compare with a full scipy Dijkstra.
+    from scipy.sparse.csgraph import dijkstra
+
+    rng = np.random.default_rng(3)
+    h, w = 120, 150
+    costs = _random_costs(rng, h, w, density=0.3)
+    weights = weights_from_costs(costs).astype(np.float64)
+    graph = _scipy_graph(weights)
     for _ in range(6):
         start, goal = _free_cell(rng, weights), _free_cell(rng, weights)
         exact = float(dijkstra(graph, indices=start[0] * w + start[1])[goal[0] * w + goal[1]])
@@ -109,6 +116,37 @@ def test_large_grid_matches_full_unbounded_search() -> None:
         else:
             assert path is not None
             assert path_cost(costs, path) == pytest.approx(exact, rel=1e-6)
+
+
+def test_window_widens_until_its_optimum_is_global() -> None:
+    # A costly band between start and goal with a cheap way round far outside the first window:
+    # the window search must find the detour (and use more than one search to prove it).
+    from scipy.sparse.csgraph import dijkstra
+
+    from reasonnav.navigation.planner import search_stats
+
+    h, w = 400, 400
+    weights = np.ones((h, w))
+    weights[20:, 180:220] = 60.0  # crossing costs ~2400; around the top end ~2 * 200 cells
+    weights[300:320, 100:300] = np.inf  # and a wall, so the window must also route round it
+    graph = _scipy_graph(weights)
+    start, goal = (200, 150), (200, 250)
+    before = search_stats()
+    path = plan(weights, start, goal)
+    after = search_stats()
+    exact = float(dijkstra(graph, indices=start[0] * w + start[1])[goal[0] * w + goal[1]])
+    assert path is not None and path[0] == start and path[-1] == goal
+    assert path_cost(weights, path) == pytest.approx(exact, rel=1e-9)
+    assert min(r for r, _ in path) < 20, "the optimum goes round the band's open end"
+    assert after["searches"] - before["searches"] >= 2
+    # A short query in open space stays in its window: no search of the whole grid.
+    before = search_stats()
+    local = plan(weights, (100, 20), (140, 60))
+    after = search_stats()
+    assert local is not None and after["whole_grid"] == before["whole_grid"]
+    assert path_cost(weights, local) == pytest.approx(
+        float(dijkstra(graph, indices=100 * w + 20)[140 * w + 60]), rel=1e-9
+    )
 
 
 def test_reports_no_path_when_walled_off() -> None:
