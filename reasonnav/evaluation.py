@@ -889,8 +889,9 @@ def shortest_path_length(world: str, task: Task) -> float | None:
     """Length in metres of the true shortest path from the start to where the goal label is read.
 
     Computed on the floor plan's true free space (doors open) with the same planner the robot
-    uses, to the goal door's corridor-side point. None when the goal is not a room of the plan
-    (or is on another floor).
+    uses, to the goal door's corridor-side point; a goal on another floor adds the walk to an
+    elevator serving both floors and from it on the goal floor (the ride itself is no distance).
+    None when the goal is not a room of the plan or no elevator joins the two floors.
     """
     from reasonnav.navigation.planner import path_length, plan_path
     from reasonnav.sim.directory import StaffDirectory
@@ -911,14 +912,30 @@ def shortest_path_length(world: str, task: Task) -> float | None:
         except KeyError:
             return None
     start = task.start or plan.start.model_dump()
-    if int(start["floor"]) != floor.level:
-        return None
-    mask, origin = free_space(plan, floor.level, resolution=0.1)
-    data = (~mask).astype("int8") * 100
-    grid = OccupancyGrid(data=data, resolution=0.1, origin=origin)
+
+    def leg(level: int, a: tuple[float, float], b: tuple[float, float]) -> float | None:
+        mask, origin = free_space(plan, level, resolution=0.1)
+        data = (~mask).astype("int8") * 100
+        grid = OccupancyGrid(data=data, resolution=0.1, origin=origin)
+        path = plan_path(grid, Pose2D(a[0], a[1]), b)
+        return None if path is None else float(path_length(path))
+
     gx, gy, _ = room_door_outside(room, plan.wall_thickness)
-    path = plan_path(grid, Pose2D(float(start["x"]), float(start["y"])), (gx, gy))
-    return None if path is None else float(path_length(path))
+    sxy, level0 = (float(start["x"]), float(start["y"])), int(start["floor"])
+    if level0 == floor.level:
+        return leg(level0, sxy, (gx, gy))
+    # Another floor: to an elevator serving both floors, ride (no metres), on to the goal door.
+    from reasonnav.sim.layout import door_outside
+
+    best: float | None = None
+    for e in plan.elevators:
+        if level0 not in e.floors or floor.level not in e.floors:
+            continue
+        ex, ey, _ = door_outside(e.rect, e.door, plan.wall_thickness)
+        a, b = leg(level0, sxy, (ex, ey)), leg(floor.level, (ex, ey), (gx, gy))
+        if a is not None and b is not None and (best is None or a + b < best):
+            best = a + b
+    return best
 
 
 def classify_failure(log_path: Path, world: str, task: Task) -> list[str]:
