@@ -939,119 +939,17 @@ def shortest_path_length(world: str, task: Task) -> float | None:
 
 
 def classify_failure(log_path: Path, world: str, task: Task) -> list[str]:
-    """Top-3 failure causes of a failed episode, read from its JSONL log (paper Table 3).
+    """Top-3 failure causes of a failed episode, from evidence (moved to :mod:`reasonnav.failures`)."""
+    from reasonnav.failures import classify_failure as _classify
 
-    Evidence used (the simulator's ground truth is consulted here, never by the agent):
-
-    - *incorrect detection*: a chosen door/sign landmark with no true door/sign within 1 m (a
-      poster or a phantom), or a label read that is not the true number of the nearest door;
-    - *detection missed*: the robot passed within 3 m of the goal door yet never read its label;
-    - *incorrect human info*: a person's answer that the simulator marked untrue;
-    - *reasoning failure*: the memory held the target (a sign range or a person's note that named
-      it) and the episode still failed;
-    - *mapping failure*: odometry drift above 0.5 m, or a plan into space that was not free;
-    - *planner/controller failure*: three or more navigation goals that failed (no path, stuck);
-    - *timeout*: the episode ran out of time.
-    """
-    from reasonnav.sim.directory import StaffDirectory
-    from reasonnav.sim.floorplan import load_floorplan
-    from reasonnav.sim.layout import room_door_outside
-
-    plan = load_floorplan(world)
-    goal = task.goal
-    if not any(r.number == goal for f in plan.floors for r in f.rooms):
-        goal = StaffDirectory(plan).lookup(goal) or goal
-    records = []
-    with open(log_path, encoding="utf-8") as f:
-        for line in f:
-            line = line.strip()
-            if line:
-                try:
-                    records.append(json.loads(line))
-                except json.JSONDecodeError:
-                    continue
-    scores: Counter[str] = Counter()
-    doors, signs = [], []
-    goal_room = None
-    for fl in plan.floors:
-        for r in fl.rooms:
-            x, y, _ = room_door_outside(r, plan.wall_thickness)
-            doors.append((fl.level, x, y, r.number))
-            if r.number == goal:
-                goal_room = (fl.level, x, y)
-        for s in fl.signs:
-            signs.append((fl.level, s.pos[0], s.pos[1]))
-    nav_failures = 0
-    drift = 0.0
-    target_known = False
-    near_goal = False
-    read_goal = False
-    positions: dict[str, list[float]] = {}
-    for rec in records:
-        kind = rec.get("kind", "")
-        if kind in ("decision", "skill_start") and rec.get("landmark") and rec.get("position"):
-            positions[rec["landmark"]] = rec["position"]
-        if kind == "decision":
-            cat, pos = rec.get("category"), rec.get("position")
-            if pos and cat == "door" and not any(math.dist(pos[:2], d[1:3]) < 1.5 for d in doors):
-                scores["incorrect detection"] += 1
-            if pos and cat == "sign" and not any(math.dist(pos[:2], s[1:3]) < 1.0 for s in signs):
-                scores["incorrect detection"] += 1
-            if _mentions_target(json.dumps(rec.get("snapshot", "")), goal):
-                target_known = True
-        elif kind == "attach" and "label" in rec:
-            value, pos = rec.get("label"), positions.get(rec.get("landmark", ""))
-            if str(value) == goal:
-                read_goal = True
-            if pos and value not in (None, -1, -2, "-1", "-2"):
-                near = min(doors, key=lambda d: math.dist(pos[:2], d[1:3]), default=None)
-                if near is not None and str(value) != near[3] and math.dist(pos[:2], near[1:3]) < 2.0:
-                    scores["incorrect detection"] += 1
-        elif kind == "attach" and "note" in rec:
-            if _mentions_target(str(rec.get("note", "")), goal):
-                target_known = True
-        elif kind == "sim_truth":
-            for e in rec.get("people", []):
-                if e.get("responded") and e.get("true") is False:
-                    scores["incorrect human info"] += 2
-        elif kind in ("skill", "leaf_failure", "recovery"):
-            reason = str(rec.get("reason", ""))
-            if any(w in reason for w in ("no path", "stuck", "blocked")):
-                nav_failures += 1
-        elif kind == "pose":
-            ep, tp = (rec.get("x"), rec.get("y")), rec.get("truth")
-            if tp and ep[0] is not None:
-                drift = max(drift, math.dist(tp[:2], ep))
-            if goal_room and ep[0] is not None and math.dist(ep, goal_room[1:3]) < 3.0:
-                near_goal = True
-        elif kind == "episode_end" and "time" in str(rec.get("failure_reason", "")):
-            scores["timeout"] += 1
-    if near_goal and not read_goal:
-        scores["detection missed"] += 3
-    if target_known:
-        scores["reasoning failure"] += 1
-    if drift > 0.5:
-        scores["mapping failure"] += 2
-    if nav_failures >= 3:
-        scores["planner/controller failure"] += nav_failures
-    if not scores:
-        scores["timeout"] += 1
-    return [c for c, _ in scores.most_common(3)]
+    return _classify(log_path, world, task)
 
 
 def _mentions_target(text: str, goal: str) -> bool:
-    import re
+    """Whether a text names the goal by number or range (:func:`reasonnav.failures._mentions_target`)."""
+    from reasonnav.failures import _mentions_target as _mentions
 
-    if goal in text:
-        return True
-    m = re.fullmatch(r"([A-Za-z]*)(\d+)", goal)
-    if not m:
-        return False
-    prefix, num = m.group(1), int(m.group(2))
-    for a, b in re.findall(rf"{prefix}(\d+)\s*-\s*{prefix}?(\d+)", text):
-        if int(a) <= num <= int(b):
-            return True
-    return False
+    return _mentions(text, goal)
 
 
 def _backend_fields(stats: dict[str, Any]) -> dict[str, Any]:
@@ -1080,11 +978,17 @@ def summarise(records: list[EpisodeRecord]) -> list[dict[str, Any]]:
     (``fallback_episodes``; such episodes did not run on the backend named alone), cost
     (``unknown`` when a price is unknown).
     """
+    from reasonnav.failures import record_metrics
+
     rows = []
     for ablation in dict.fromkeys(r.ablation for r in records):
         rs = [r for r in records if r.ablation == ablation]
         n = len(rs)
         succ = [r for r in rs if r.success]
+        # Pose error and map IoU are their own columns (never folded into a failure cause).
+        quality = [record_metrics(r.log_path) for r in rs]
+        pose_errs = [m.pose_error_max for m in quality if m.pose_error_max is not None]
+        ious = [m.map_iou for m in quality if m.map_iou is not None]
         dur = [r.duration if r.success else FAIL_DURATION for r in rs]
         dist = [r.distance if r.success else FAIL_DISTANCE for r in rs]
         spl_terms = []
@@ -1113,6 +1017,8 @@ def summarise(records: list[EpisodeRecord]) -> list[dict[str, Any]]:
                                    "episodes (!)") if any(r.fallbacks for r in rs) else "0",
                 "cost_usd": _cost_sum(rs),
                 "latency": ",".join(sorted({r.latency_model for r in rs})),
+                "pose_error_m": sum(pose_errs) / len(pose_errs) if pose_errs else "-",
+                "map_iou": sum(ious) / len(ious) if ious else "-",
             }
         )
     return rows
@@ -1159,6 +1065,8 @@ MAIN_COLUMNS = [
     ("fallbacks_text", "Fallbacks", ""),
     ("cost_usd", "Cost ($)", ".2f"),
     ("latency", "Latency", ""),
+    ("pose_error_m", "Max pose error (m)", ".2f"),
+    ("map_iou", "Map IoU", ".2f"),
 ]
 FAILURE_COLUMNS = [("cause", "Failure Cause", ""), ("count", "Count", "d"), ("percentage", "Percentage", ".2f")]
 
@@ -1296,6 +1204,16 @@ def main(argv: list[str] | None = None) -> int:
         from reasonnav.errors import OutputPathError
 
         raise OutputPathError(f"--out {str(out)!r} is a file, not a folder")
+    # Every task is checked before any episode runs (the checks of `reasonnav suite validate`).
+    from reasonnav.sim.validate import check_suite
+
+    problems = check_suite(suite, cache_dir=out / "worlds")
+    for f in problems:
+        print("  " + f.line(), file=sys.stderr if f.severity == "error" else sys.stdout, flush=True)
+    if any(f.severity == "error" for f in problems):
+        n = sum(1 for f in problems if f.severity == "error")
+        raise SuiteError(f"suite {suite.name!r}: {n} problem(s) listed above; nothing was run "
+                         f"(check with: reasonnav suite validate {args.suite})")
     ablations = [a.strip() for a in args.ablations.split(",") if a.strip()]
     collected: dict[tuple[str, str], EpisodeRecord] = {}
     try:
