@@ -82,6 +82,11 @@ def check_goal(plan: FloorPlan, goal: str | None, start_floor: int | None = None
     via_directory = False
     if goal_room is not None:
         hit = numbers.get(goal_room.upper()) or numbers.get(text.upper())
+        if hit is None:  # the same room printed another way ("a105" for plate "A-105"): reasonnav.labels
+            from reasonnav.labels import label_key
+
+            by_key = {label_key(r.number): (f.level, r.number) for f in plan.floors for r in f.rooms}
+            hit = by_key.get(label_key(goal_room))
         if hit is None:
             raise UnreachableGoalError(
                 f"goal room {shown} is not in floor plan {plan.name!r} ({len(numbers)} rooms): the task is impossible"

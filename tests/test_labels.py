@@ -130,3 +130,12 @@ def test_reasoner_input_filter_keeps_every_label_format():
     view = offline_snapshot(Snapshot(lms, robot=Pose2D(0.0, 0.0), floor=1))
     assert view.landmarks[0].info["directions"]["East"] == rows
     assert [lm.info.get("label") for lm in view.landmarks[1:]] == ["A-302", "1-101", "3.027", "3027A", "N117"]
+
+
+def test_goal_check_finds_a_room_printed_another_way():
+    from reasonnav.sim.generator import generate
+    from reasonnav.sim.goalcheck import check_goal
+
+    plan = generate(3, rooms=40, style="dashed")
+    assert check_goal(plan, "a105").room == "A-105"
+    assert check_goal(plan, "Room A-105").room == "A-105"
