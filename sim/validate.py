@@ -132,6 +132,7 @@ _LOAD_FIXES: tuple[tuple[str, str], ...] = (
     ("does not fit within", "reduce the door's width or move its offset inside the wall"),
     ("not joined to the rest", "extend the corridor until it overlaps the network (or shares >= 0.6 m of edge)"),
     ("duplicate", "give each one its own value"),
+    ("would start inside", "move the start (or the person) further apart, into open corridor"),
     ("closer than", "move it further from the wall"),
     ("not inside a corridor or room", "move it inside a corridor or room"),
     ("not in free space", "move it inside a corridor or room"),
