@@ -23,6 +23,7 @@ from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from reasonnav.types import LaserScan, OccupancyGrid, Pose2D
 
@@ -227,6 +228,27 @@ def rasterize_scan(
     Raises:
         MappingError: on a malformed scan.
     """
+    geo = _scan_geometry(scan, pose, origin, config)
+    if geo is None:
+        return None
+    wr0, wc0, wn, lx, ly, cos32, sin32, t, limit, hx, hy = geo
+    free_m = np.zeros((wn, wn), dtype=bool)
+    _mark_free(free_m, lx, ly, cos32, sin32, t, limit)
+    hit_m = np.zeros((wn, wn), dtype=bool)
+    hit_m[hy, hx] = True
+    free_m &= ~hit_m
+    return ScanWindow(r0=wr0, c0=wc0, free=free_m, hit=hit_m)
+
+
+_Geometry = tuple[
+    int, int, int, np.float32, np.float32, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray
+]
+
+
+def _scan_geometry(
+    scan: LaserScan, pose: Pose2D, origin: tuple[float, float], config: MappingConfig
+) -> _Geometry | None:
+    """Window placement, ray directions, free-sample limits and hit cells of a scan (float32)."""
     cfg = config
     res = cfg.resolution
     ranges = np.asarray(scan.ranges, dtype=np.float64).reshape(-1)
@@ -256,20 +278,97 @@ def rasterize_scan(
     n_steps = int(math.ceil(float(length.max()) / res / dt)) + 1
     t = np.arange(n_steps, dtype=np.float32) * np.float32(dt)
     cos32, sin32 = cos.astype(np.float32), sin.astype(np.float32)
-    fx = (lx + np.outer(cos32, t)).astype(np.int32)  # window coords are >= 0, so int() is floor
-    fy = (ly + np.outer(sin32, t)).astype(np.int32)
-    mask = t[None, :] < (length / res - 0.5 * dt).astype(np.float32)[:, None]
-    free_m = np.zeros((wn, wn), dtype=bool)
-    free_m.reshape(-1)[(fy * wn + fx)[mask]] = True
+    limit = (length / res - 0.5 * dt).astype(np.float32)
 
     # Hit cells: a little past the return point, inside the surface.
     hl = (length[hit] / res + cfg.hit_depth).astype(np.float32)
     hx = (lx + hl * cos32[hit]).astype(np.int32)
     hy = (ly + hl * sin32[hit]).astype(np.int32)
-    hit_m = np.zeros((wn, wn), dtype=bool)
-    hit_m[hy, hx] = True
-    free_m &= ~hit_m
-    return ScanWindow(r0=wr0, c0=wc0, free=free_m, hit=hit_m)
+    return wr0, wc0, wn, lx, ly, cos32, sin32, t, limit, hx, hy
+
+
+@njit(cache=True, nogil=True)
+def _mark_free(
+    free: np.ndarray, lx: np.float32, ly: np.float32, cos: np.ndarray, sin: np.ndarray, t: np.ndarray, limit: np.ndarray
+) -> None:  # pragma: no cover - jit
+    """Mark the cells of the samples ``t[j] < limit[i]`` along every ray ``i``.
+
+    All arithmetic is float32, as numpy's ``lx + outer(cos, t)`` does it, so the cells are the same.
+    """
+    for i in range(cos.size):
+        ci = cos[i]
+        si = sin[i]
+        lim = limit[i]
+        for j in range(t.size):
+            tj = t[j]
+            if not tj < lim:
+                break
+            x = np.int32(lx + ci * tj)  # window coords are >= 0, so int() is floor
+            y = np.int32(ly + si * tj)
+            free[y, x] = True
+
+
+@njit(cache=True, nogil=True)
+def _fuse_scan(
+    logodds: np.ndarray,
+    wr0: int,
+    wc0: int,
+    wn: int,
+    lx: np.float32,
+    ly: np.float32,
+    cos: np.ndarray,
+    sin: np.ndarray,
+    t: np.ndarray,
+    limit: np.ndarray,
+    hx: np.ndarray,
+    hy: np.ndarray,
+    l_free: np.float32,
+    l_occ: np.float32,
+    lo_min: np.float32,
+    lo_max: np.float32,
+) -> np.ndarray:  # pragma: no cover - jit
+    """Add one scan's log-odds to the grid in place; return the flat grid indices it touched.
+
+    The same cells as :func:`rasterize_scan`'s masks (each cell once; a hit wins over a free
+    sample), the same float32 additions and clamping, but only on the observed cells.
+    """
+    state = np.zeros(wn * wn, dtype=np.uint8)  # 0 unseen, 1 free, 2 hit
+    cap = min(wn * wn, cos.size * t.size + hx.size)
+    order = np.empty(cap, dtype=np.int64)
+    count = 0
+    for i in range(cos.size):
+        ci = cos[i]
+        si = sin[i]
+        lim = limit[i]
+        for j in range(t.size):
+            tj = t[j]
+            if not tj < lim:
+                break
+            k = np.int64(np.int32(ly + si * tj)) * wn + np.int32(lx + ci * tj)
+            if state[k] == 0:
+                state[k] = 1
+                order[count] = k
+                count += 1
+    for q in range(hx.size):
+        k = np.int64(hy[q]) * wn + hx[q]
+        if state[k] == 0:
+            order[count] = k
+            count += 1
+        state[k] = 2
+    rows, cols = logodds.shape
+    out = np.empty(count, dtype=np.int64)
+    n = 0
+    for q in range(count):
+        k = order[q]
+        y = k // wn
+        gr = wr0 + y
+        gc = wc0 + (k - y * wn)
+        if 0 <= gr < rows and 0 <= gc < cols:
+            v = logodds[gr, gc] + (l_occ if state[k] == 2 else l_free)
+            logodds[gr, gc] = min(max(v, lo_min), lo_max)
+            out[n] = gr * cols + gc
+            n += 1
+    return out[:n]
 
 
 class OccupancyMapper:
@@ -359,35 +458,31 @@ class OccupancyMapper:
         reach = min(scan.range_max, cfg.max_range)
         if self._bounds is None and scan.range_max > 0:
             self._ensure_covers(pose.x - reach, pose.y - reach, pose.x + reach, pose.y + reach)
-        win = rasterize_scan(scan, pose, self._origin, cfg)
-        if win is None:
+        geo = _scan_geometry(scan, pose, self._origin, cfg)
+        if geo is None:
             return None
         rows, cols = self.shape
-        wn = win.free.shape[0]
-        # Clip the window to the grid.
-        r0, c0 = max(0, win.r0), max(0, win.c0)
-        r1, c1 = min(rows, win.r0 + wn), min(cols, win.c0 + wn)
-        if r1 <= r0 or c1 <= c0:
+        if rows == 0 or cols == 0:
             return None
-        sl = (slice(r0, r1), slice(c0, c1))
-        local = (slice(r0 - win.r0, r1 - win.r0), slice(c0 - win.c0, c1 - win.c0))
-        free_m = win.free[local]
-        hit_m = win.hit[local]
-        lo = self._logodds[sl]
-        lo[free_m] += np.float32(cfg.l_free)
-        lo[hit_m] += np.float32(cfg.l_occ)
-        np.clip(lo, cfg.clamp[0], cfg.clamp[1], out=lo)
+        touched = _fuse_scan(
+            self._logodds,
+            *geo,
+            np.float32(cfg.l_free),
+            np.float32(cfg.l_occ),
+            np.float32(cfg.clamp[0]),
+            np.float32(cfg.clamp[1]),
+        )
+        if touched.size == 0:
+            return None
         # Probability conversion only on the cells this scan observed.
-        tr, tc = np.nonzero(free_m | hit_m)
-        if tr.size == 0:
-            return None
-        values = occupancy_values(lo[tr, tc])
-        changed = values != self._data[sl][tr, tc]
+        values = occupancy_values(self._logodds.reshape(-1)[touched])
+        changed = values != self._data.reshape(-1)[touched]
         if not changed.any():
             return None
-        tr, tc = tr[changed], tc[changed]
-        self._writable_data()[sl][tr, tc] = values[changed]
-        box = (r0 + int(tr.min()), r0 + int(tr.max()) + 1, c0 + int(tc.min()), c0 + int(tc.max()) + 1)
+        touched = touched[changed]
+        self._writable_data().reshape(-1)[touched] = values[changed]
+        tr, tc = np.divmod(touched, cols)
+        box = (int(tr.min()), int(tr.max()) + 1, int(tc.min()), int(tc.max()) + 1)
         self._history.record("box", box)
         return box
 

@@ -8,9 +8,7 @@ pose. Recording once per test process keeps the three test modules cheap.
 from __future__ import annotations
 
 import functools
-import tempfile
 from dataclasses import dataclass
-from unittest import mock
 
 from reasonnav.types import LaserScan
 
@@ -25,16 +23,6 @@ class Recording:
 @functools.lru_cache(maxsize=4)
 def recorded_run(world: str = "small", seconds: float = 90.0, seed: int = 0) -> Recording:
     """Explore ``world`` for ``seconds`` simulated seconds and return every integrated scan."""
-    from reasonnav.explore import ExploreConfig, run_explore
-    from reasonnav.navigation.mapping import OccupancyMapper
+    from reasonnav.navigation.bench import record_scans
 
-    scans: list[LaserScan] = []
-    real = OccupancyMapper.integrate
-
-    def recording(self: OccupancyMapper, scan: LaserScan, pose: object = None) -> object:
-        scans.append(scan)
-        return real(self, scan, pose)
-
-    with tempfile.TemporaryDirectory() as out, mock.patch.object(OccupancyMapper, "integrate", recording):
-        run_explore(ExploreConfig(world=world, time_limit=seconds, out_dir=out, camera=False, seed=seed))
-    return Recording(scans=tuple(scans))
+    return Recording(scans=tuple(record_scans(world, seconds, seed)))
