@@ -24,14 +24,38 @@ from reasonnav.perception.landmarks import Snapshot
 from reasonnav.vlm.base import BackendError
 from reasonnav.vlm.policy import decision_source
 
+#: Frontier thinning for a decider that reads the map picture (a VLM): frontiers shorter than
+#: this many metres are dropped and midpoints closer than VLM_FRONTIER_MERGE metres merged into the
+#: longest one, so the picture is not crowded by dozens of tiny frontiers. The offline reasoner
+#: reads positions, not the picture, and keeps every frontier.
+VLM_FRONTIER_MIN_SIZE = 1.0
+VLM_FRONTIER_MERGE = 2.0
 
-def refresh_frontiers(robot: Any, bank: Any, min_size: float = 0.5) -> int:
-    """Recompute frontier landmarks from the robot's current map; returns how many there are."""
+
+def thin_frontiers(fronts: list[Any], merge_radius: float) -> list[tuple[float, float]]:
+    """Frontier midpoints, longest first, dropping any within ``merge_radius`` metres of one kept."""
+    kept: list[tuple[float, float]] = []
+    for f in sorted(fronts, key=lambda f: -float(f.size)):
+        if all(math.dist(f.midpoint, k) > merge_radius for k in kept):
+            kept.append(tuple(f.midpoint))
+    return kept
+
+
+def refresh_frontiers(robot: Any, bank: Any, min_size: float = 0.5, merge_radius: float = 0.0) -> int:
+    """Recompute frontier landmarks from the robot's current map; returns how many there are.
+
+    Args:
+        robot: the Robot.
+        bank: the memory bank.
+        min_size: metres; shorter frontiers are dropped.
+        merge_radius: metres; > 0 merges frontiers whose midpoints are closer (:func:`thin_frontiers`).
+    """
     from reasonnav.perception.frontiers import extract_frontiers
 
     pose = robot.pose()
     fronts = extract_frontiers(robot.occupancy(), (pose.x, pose.y), robot_radius=0.3, min_size=min_size)
-    bank.set_frontiers([f.midpoint for f in fronts], floor=robot.floor())
+    points = thin_frontiers(fronts, merge_radius) if merge_radius > 0 else [f.midpoint for f in fronts]
+    bank.set_frontiers(points, floor=robot.floor())
     return len(bank.frontiers)
 
 
@@ -96,7 +120,10 @@ class ChooseLandmark(RobotBehaviour):
         self._asks = 0
         self._using_fallback = False
         self._fallback_error = ""
-        refresh_frontiers(self.robot, self.bank)
+        if getattr(self.backend, "reads_map_image", False):  # a VLM: keep the picture legible
+            refresh_frontiers(self.robot, self.bank, VLM_FRONTIER_MIN_SIZE, VLM_FRONTIER_MERGE)
+        else:
+            refresh_frontiers(self.robot, self.bank)
         self.snapshot = self.bank.snapshot(self.robot.pose(), self.robot.floor())
         if not self.snapshot.unvisited_indices() and not (self.config.allow_visited and self.snapshot.landmarks):
             return

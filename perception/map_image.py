@@ -8,13 +8,18 @@ location on the map with a symbol of its category and its index number." Two vie
   already aligned with relative directions, so left means left on the image". A compass arrow
   shows North and each border names the cardinal direction it faces.
 
-Images are HxWx3 uint8 RGB. Index numbers are the positions in ``snapshot.landmarks``.
+Images are HxWx3 uint8 RGB. Index numbers are the positions in ``snapshot.landmarks``, drawn as
+black digits on white boxes placed so that no box covers another box or any symbol (crowded
+symbols are labelled first; a box moved away from its symbol gets a leader line); the legend names
+the categories present and "visited (any kind)" (hollow grey). :func:`index_legibility` measures
+the share of drawn indices the project's OCR recovers from the picture.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 import cv2
@@ -155,12 +160,113 @@ def _symbol(img: np.ndarray, kind: str, c: tuple[int, int], r: int, colour: tupl
             cv2.rectangle(img, (x - r, y - r), (x + r, y + r), (0, 0, 0), 1, cv2.LINE_AA)
 
 
-def _landmark(img: np.ndarray, view: _View, lm: Landmark, index: int, r: int, font: float) -> None:
+def _landmark(img: np.ndarray, view: _View, lm: Landmark, r: int) -> tuple[int, int]:
     kind, colour = SYMBOLS.get(lm.category, DEFAULT_SYMBOL)
     u, v = view.to_px(np.array(lm.xy))[0]
     c = (int(round(u)), int(round(v)))
     _symbol(img, kind, c, r, VISITED_RGB if lm.visited else colour, filled=not lm.visited)
-    _text(img, str(index), (c[0] + r + 2, c[1] - r - 2), font, (0, 0, 0), 2)
+    return c
+
+
+#: Index labels: black digits on a white box (what the project's OCR and a VLM read best).
+LABEL_FONT = cv2.FONT_HERSHEY_SIMPLEX
+LABEL_PAD = 2
+#: Leader lines: a colour no symbol uses, visible on walls (black) and free space (white) alike.
+LEADER_RGB = (230, 0, 160)
+
+
+@dataclass
+class IndexLabel:
+    """Where an index number was drawn: its text box (pixels, x0 y0 x1 y1) and the symbol it names."""
+
+    index: int
+    box: tuple[int, int, int, int]
+    anchor: tuple[int, int]
+    leader: bool
+
+
+def _candidates(anchor: tuple[int, int], w: int, h: int, r: int) -> list[tuple[int, int]]:
+    """Top-left corners to try for a w x h label, nearest first: the 8 spots around the symbol, then rings."""
+    x, y = anchor
+    g = r + 6  # gap between symbol centre and box (clear of the symbol's own reserved square)
+    near = [(x + g, y - g - h), (x + g, y - h // 2), (x + g, y + g), (x - w // 2, y + g),
+            (x - g - w, y + g), (x - g - w, y - h // 2), (x - g - w, y - g - h), (x - w // 2, y - g - h)]
+    rings = []
+    for d in (r + 16, r + 30, r + 46, r + 64, r + 86, r + 110, r + 140, r + 175, r + 215, r + 260):
+        for k in range(24):
+            a = -math.pi / 4 + k * math.pi / 12
+            cx, cy = x + d * math.cos(a), y - d * math.sin(a)
+            rings.append((int(round(cx - w / 2)), int(round(cy - h / 2))))
+    return near + rings
+
+
+def place_index_labels(size: int, anchors: Sequence[tuple[int, int]], r: int, font: float, thickness: int,
+                       blocked: np.ndarray) -> list[IndexLabel]:
+    """Place index labels without overlap (greedy, crowded symbols first; leader lines when moved away).
+
+    Args:
+        size: image side, pixels.
+        anchors: symbol centres in index order, pixels.
+        r: symbol radius, pixels.
+        font: cv2 font scale.
+        thickness: stroke thickness.
+        blocked: size x size bool mask of pixels a label must not cover (symbols, legend, borders);
+            updated with the placed boxes and leader lines.
+
+    Returns:
+        One :class:`IndexLabel` per anchor, in index order.
+    """
+    pts = np.asarray(anchors, float).reshape(-1, 2)
+    crowd = [int(((np.hypot(*(pts - p).T)) < 60).sum()) for p in pts]
+    order = sorted(range(len(anchors)), key=lambda i: -crowd[i])
+    out: dict[int, IndexLabel] = {}
+    for i in order:
+        (tw, th), base = cv2.getTextSize(str(i), LABEL_FONT, font, thickness)
+        w, h = tw + 2 * LABEL_PAD, th + base + 2 * LABEL_PAD
+        best, best_cost = None, None
+        for k, (x0, y0) in enumerate(_candidates(anchors[i], w, h, r)):
+            x1, y1 = x0 + w, y0 + h
+            if x0 < 1 or y0 < 1 or x1 > size - 1 or y1 > size - 1:
+                continue
+            cost = int(blocked[max(0, y0 - 1) : y1 + 1, max(0, x0 - 1) : x1 + 1].sum())
+            if cost == 0:
+                best = (x0, y0, x1, y1, k >= 8)
+                break
+            if best_cost is None or cost < best_cost:
+                best, best_cost = (x0, y0, x1, y1, k >= 8), cost
+        if best is None:  # a symbol at the very edge: keep the label inside the picture
+            x0 = min(max(anchors[i][0] + r + 2, 1), size - w - 1)
+            y0 = min(max(anchors[i][1] - r - h, 1), size - h - 1)
+            best = (x0, y0, x0 + w, y0 + h, False)
+        x0, y0, x1, y1, leader = best
+        blocked[y0:y1, x0:x1] = True
+        if leader:
+            end = _nearest_on_box(anchors[i], (x0, y0, x1, y1))
+            line = np.zeros(blocked.shape, np.uint8)
+            cv2.line(line, anchors[i], end, 1, 1)
+            blocked |= line.astype(bool)
+        out[i] = IndexLabel(i, (x0, y0, x1, y1), anchors[i], leader)
+    return [out[i] for i in range(len(anchors))]
+
+
+def _nearest_on_box(p: tuple[int, int], box: tuple[int, int, int, int]) -> tuple[int, int]:
+    x0, y0, x1, y1 = box
+    return (int(min(max(p[0], x0), x1 - 1)), int(min(max(p[1], y0), y1 - 1)))
+
+
+def _draw_label(img: np.ndarray, lab: IndexLabel, font: float, thickness: int, r: int) -> None:
+    x0, y0, x1, y1 = lab.box
+    if lab.leader:
+        end = _nearest_on_box(lab.anchor, lab.box)
+        d = np.subtract(end, lab.anchor).astype(float)
+        n = max(float(np.hypot(*d)), 1e-6)
+        start = (int(round(lab.anchor[0] + d[0] / n * (r + 1))), int(round(lab.anchor[1] + d[1] / n * (r + 1))))
+        cv2.line(img, start, end, LEADER_RGB, 2, cv2.LINE_AA)
+    cv2.rectangle(img, (x0, y0), (x1 - 1, y1 - 1), (255, 255, 255), -1)
+    cv2.rectangle(img, (x0, y0), (x1 - 1, y1 - 1), (110, 110, 110), 1)
+    (tw, th), base = cv2.getTextSize(str(lab.index), LABEL_FONT, font, thickness)
+    cv2.putText(img, str(lab.index), (x0 + LABEL_PAD, y0 + LABEL_PAD + th), LABEL_FONT, font, (0, 0, 0), thickness,
+                cv2.LINE_AA)
 
 
 def _robot(img: np.ndarray, view: _View, x: float, y: float, yaw: float, r: int) -> None:
@@ -177,6 +283,12 @@ def _robot(img: np.ndarray, view: _View, x: float, y: float, yaw: float, r: int)
 
 def _render(grid: OccupancyGrid, snapshot: Snapshot, size: int, trajectory: Sequence[Sequence[float]] | None,
             up_yaw: float, border_labels: tuple[str, str, str, str], compass: bool) -> np.ndarray:
+    return _render_labelled(grid, snapshot, size, trajectory, up_yaw, border_labels, compass)[0]
+
+
+def _render_labelled(grid: OccupancyGrid, snapshot: Snapshot, size: int,
+                     trajectory: Sequence[Sequence[float]] | None, up_yaw: float,
+                     border_labels: tuple[str, str, str, str], compass: bool) -> tuple[np.ndarray, list[IndexLabel]]:
     if size < 128:
         raise MapImageError(f"map image size must be at least 128 px, got {size}")
     if grid.data.ndim != 2 or grid.data.size == 0:
@@ -195,10 +307,29 @@ def _render(grid: OccupancyGrid, snapshot: Snapshot, size: int, trajectory: Sequ
         px = view.to_px(np.asarray([[p[0], p[1]] for p in trajectory], float)).astype(np.int32)
         cv2.polylines(img, [px], False, TRAJECTORY_RGB, max(2, size // 300), cv2.LINE_AA)
     r = max(5, size // 90)
-    for i, lm in enumerate(snapshot.landmarks):
-        _landmark(img, view, lm, i, r, font * 1.1)
+    anchors = [_landmark(img, view, lm, r) for lm in snapshot.landmarks]
     rb = snapshot.robot
     _robot(img, view, rb.x, rb.y, rb.yaw, r + 2)
+    # What labels must not cover: every symbol, the robot, the border letters and the legend.
+    blocked = np.zeros((size, size), bool)
+    for (x, y) in anchors:
+        blocked[max(0, y - r - 3) : y + r + 4, max(0, x - r - 3) : x + r + 4] = True
+    ru, rv = (int(round(c)) for c in view.to_px(np.array([rb.x, rb.y]))[0])
+    blocked[max(0, rv - 3 * r) : rv + 3 * r, max(0, ru - 3 * r) : ru + 3 * r] = True
+    blocked[:margin, size // 2 - margin : size // 2 + margin] = True
+    blocked[size - margin :, size // 2 - margin : size // 2 + margin] = True
+    blocked[size // 2 - margin : size // 2 + margin, :margin] = True
+    blocked[size // 2 - margin : size // 2 + margin, size - margin :] = True
+    lx0, ly0, lx1, ly1 = _legend_box(snapshot, size, font)
+    blocked[ly0:ly1, lx0:lx1] = True
+    if compass:
+        blocked[: int(margin * 4.4), size - int(margin * 4.4) :] = True
+    # Digits about 18 px tall at 768 px: the size the project's OCR reads back reliably (docs/vlm.md).
+    label_font = max(0.4, size / 900.0)
+    stroke = 1 if size < 512 else 2
+    labels = place_index_labels(size, anchors, r, label_font, stroke, blocked)
+    for lab in labels:
+        _draw_label(img, lab, label_font, stroke, r)
     # Border labels: top, bottom, right, left.
     top, bottom, right, left = border_labels
     fs = font * 1.3
@@ -215,17 +346,41 @@ def _render(grid: OccupancyGrid, snapshot: Snapshot, size: int, trajectory: Sequ
         cv2.arrowedLine(img, tuple(c.astype(int)), tuple(tip), (0, 0, 0), 2, cv2.LINE_AA, tipLength=0.35)
         _text(img, "N", tuple((c + nvec * margin * 1.9).astype(int)), fs, (0, 0, 0), 2, centred=True)
     _legend(img, snapshot, size, font)
-    return img
+    return img, labels
+
+
+def _legend_rows(snapshot: Snapshot) -> list[tuple[str, str, tuple[int, int, int], bool]]:
+    """(text, symbol kind, colour, filled) per legend row: the categories present, then visited."""
+    present = {lm.category for lm in snapshot.landmarks}
+    rows = [(c, SYMBOLS[c][0], SYMBOLS[c][1], True) for c in SYMBOLS if c in present]
+    if any(lm.visited for lm in snapshot.landmarks):
+        rows.append(("visited (any kind)", "square", VISITED_RGB, False))
+    return rows
+
+
+def _legend_box(snapshot: Snapshot, size: int, font: float) -> tuple[int, int, int, int]:
+    rows = _legend_rows(snapshot)
+    width = max([cv2.getTextSize(t, cv2.FONT_HERSHEY_SIMPLEX, font, 1)[0][0] for t, *_ in rows] or [0]) + 26
+    return 2, size - 12 - 18 * len(rows), 8 + width, size - 2
 
 
 def _legend(img: np.ndarray, snapshot: Snapshot, size: int, font: float) -> None:
-    cats = [c for c in SYMBOLS if any(lm.category == c for lm in snapshot.landmarks)]
-    x, y = 6, size - 8 - 18 * len(cats)
-    for c in cats:
-        kind, colour = SYMBOLS[c]
-        _symbol(img, kind, (x + 8, y), 6, colour, True)
-        _text(img, c, (x + 20, y + 5), font, (0, 0, 0), 1)
+    rows = _legend_rows(snapshot)
+    x0, y0, x1, y1 = _legend_box(snapshot, size, font)
+    if rows:
+        cv2.rectangle(img, (x0, y0), (x1, y1), (255, 255, 255), -1)
+        cv2.rectangle(img, (x0, y0), (x1, y1), (110, 110, 110), 1)
+    x, y = 6, y0 + 12
+    for text, kind, colour, filled in rows:
+        _symbol(img, kind, (x + 8, y), 6, colour, filled)
+        _text(img, text, (x + 20, y + 5), font, (0, 0, 0), 1, outline=False)
         y += 18
+
+
+def decision_map_labels(grid: OccupancyGrid, snapshot: Snapshot, size: int = 768,
+                        trajectory: Sequence[Sequence[float]] | None = None) -> tuple[np.ndarray, list[IndexLabel]]:
+    """:func:`render_decision_map` and where each index number was drawn (for legibility checks)."""
+    return _render_labelled(grid, snapshot, size, trajectory, math.pi / 2, ("N", "S", "E", "W"), compass=False)
 
 
 def render_decision_map(grid: OccupancyGrid, snapshot: Snapshot, size: int = 768,
@@ -268,6 +423,27 @@ def world_to_image(grid: OccupancyGrid, snapshot: Snapshot, xy: tuple[float, flo
     view = _View(up, _extent_points(grid, snapshot, trajectory), size, max(28, size // 24))
     u, v = view.to_px(np.array(xy, float))[0]
     return float(u), float(v)
+
+
+def index_legibility(image: np.ndarray, labels: Sequence[IndexLabel], min_score: float = 0.3) -> tuple[int, int]:
+    """(recovered, drawn): how many index labels the project's OCR reads back from the picture.
+
+    A label counts as recovered when :func:`reasonnav.vlm.ocr.read_text` finds its number as a
+    token whose box centre lies inside the label's box (grown by 4 px).
+    """
+    import re
+
+    from reasonnav.vlm import ocr
+
+    found: list[tuple[str, float, float]] = []
+    for text, _, box in ocr.read_text(image, min_score=min_score):
+        cx, cy = box.mean(axis=0)
+        found += [(m.group(), float(cx), float(cy)) for m in re.finditer(r"\d+", text)]
+    ok = 0
+    for lab in labels:
+        x0, y0, x1, y1 = lab.box
+        ok += any(t == str(lab.index) and x0 - 4 <= cx <= x1 + 4 and y0 - 4 <= cy <= y1 + 4 for t, cx, cy in found)
+    return ok, len(labels)
 
 
 def save_png(image: np.ndarray, path: str | Path) -> Path:

@@ -315,6 +315,37 @@ READING_TARGETS: tuple[tuple[str, str, float, bool], ...] = (
     ("decision_grid_median_ms", "decision median, path distances (what episodes use)", 20.0, False),
 )
 
+#: Decision-map legibility targets: share of drawn index numbers the OCR reads back.
+MAP_TARGETS: tuple[tuple[str, str, float, bool], ...] = (
+    ("map_indices_read_40", "map indices read back, 40 landmarks", 0.95, True),
+    ("map_indices_read_100", "map indices read back, 100 landmarks", 0.90, True),
+)
+
+
+def bench_map_legibility(counts: tuple[int, ...] = (20, 40, 100), seeds: int = 3, size: int = 768,
+                         out: TextIO = sys.stdout) -> dict[str, float]:
+    """Share of drawn index numbers the project's OCR recovers from decision maps of random banks.
+
+    Each map is :func:`random_bank` (``n`` landmarks on a 40 m building-like grid) drawn by
+    :func:`reasonnav.perception.map_image.decision_map_labels` at ``size`` pixels and read by
+    :func:`reasonnav.perception.map_image.index_legibility`.
+    """
+    from reasonnav.perception.map_image import decision_map_labels, index_legibility
+
+    res: dict[str, float] = {}
+    print(f"Decision-map index labels read back by the OCR ({size} px, {seeds} random banks each):", file=out)
+    for n in counts:
+        ok = total = leaders = 0
+        for seed in range(seeds):
+            snap, grid = random_bank(n, seed=seed)
+            img, labels = decision_map_labels(grid, snap, size=size)
+            a, b = index_legibility(img, labels)
+            ok, total, leaders = ok + a, total + b, leaders + sum(lab.leader for lab in labels)
+        res[f"map_indices_read_{n}"] = ok / max(total, 1)
+        print(f"  {n:4d} landmarks: {ok}/{total} = {100.0 * ok / max(total, 1):.1f}% ({leaders} with leader lines)",
+              file=out)
+    return res
+
 
 def check_targets(res: dict[str, float], targets: Any, out: TextIO) -> list[str]:
     """Print each figure against its target (``OK`` / ``BELOW TARGET``); the names below target."""
@@ -362,14 +393,20 @@ def reading_main(argv: list[str]) -> int:
     p = argparse.ArgumentParser(
         prog="reasonnav bench reading",
         description="The embedded offline backend: label and sign reading accuracy on plates rendered by the "
-        "simulator over distance and angle, and the offline reasoner's decision latency on a 100-landmark bank "
-        "with path distances (the figure episodes use). Figures below target are printed as BELOW TARGET.",
+        "simulator over distance and angle, the offline reasoner's decision latency on a 100-landmark bank "
+        "with path distances (the figure episodes use), and the share of the decision map's index numbers the "
+        "same OCR reads back at 20, 40 and 100 landmarks. Figures below target are printed as BELOW TARGET.",
     )
     p.add_argument("--world", default="hospital", help="built-in world whose plates are read (default: hospital)")
+    p.add_argument("--map-only", action="store_true", help="only the decision-map legibility figures")
     p.add_argument("--strict", action="store_true", help="exit 1 when a figure is below its target")
     args = p.parse_args(argv)
-    res = run_vlm_bench(out=sys.stdout, world_name=args.world)
-    return 1 if args.strict and res["below_target"] else 0
+    below = 0.0
+    if not args.map_only:
+        below += run_vlm_bench(out=sys.stdout, world_name=args.world)["below_target"]
+    legible = bench_map_legibility(out=sys.stdout)
+    below += len(check_targets(legible, MAP_TARGETS, sys.stdout))
+    return 1 if args.strict and below else 0
 
 
 def episode_stop_check(kind: str, out: TextIO = sys.stdout, time_limit: float = 900.0) -> dict[str, Any]:

@@ -369,6 +369,9 @@ class OpenAIBackend:
         }
         self._compat: list[str] = []
 
+    #: The decision node thins frontiers for a decider that reads the map picture.
+    reads_map_image = True
+
     def __repr__(self) -> str:
         key = "***" if self._api_key else None
         return f"OpenAIBackend(base_url={self.base_url!r}, model={self.model!r}, api_key={key!r})"
