@@ -471,6 +471,8 @@ def check_agent_use(plan: FloorPlan) -> list[Finding]:
                 out.append(Finding("warning", "agent", rel,
                                    f"its plate reads {r.label_text!r}, which does not contain the number: the agent "
                                    "confirms a room by reading its number", "put the number on the plate"))
+        here = sorted((r.number for r in f.rooms), key=lambda n: (len(n), n))
+        example = f"{here[0]}-{here[-1]}" if here else "101-112"
         for si, s in enumerate(f.signs):
             sel = f"{fel}.signs[{si}] (sign {s.id})"
             for ki, row in enumerate(s.rows):
@@ -483,7 +485,7 @@ def check_agent_use(plan: FloorPlan) -> list[Finding]:
                     problem = (f"row {ki} {row.text!r} has no room number or range: the agent cannot use it "
                                "(it does not know which rooms a department holds)")
                 out.append(Finding("warning", "agent", sel, problem,
-                                   "add the room range the arrow leads to, e.g. '3001-3012 " + row.text.strip() + "'"))
+                                   f"add the room range the arrow leads to, e.g. '{example} {row.text.strip()}'"))
     return out
 
 
