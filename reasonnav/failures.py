@@ -539,14 +539,16 @@ def main(argv: list[str] | None = None) -> int:
         world = resolve_world(task.world, suite.base_dir, root / "worlds")
         plan = plans.setdefault(world, load_floorplan(world))
         log = Path(rec["log_path"])
-        if not log.is_absolute() and not log.exists():
-            log = path.parent / log.name
+        if not log.exists():  # a moved results folder: the log beside result.json (latest attempt)
+            found = sorted(path.parent.rglob(log.name or "episode.jsonl"))
+            log = found[-1] if found else log
         metrics[key] = episode_metrics(log, plan)
         if rec.get("success"):
             continue
         before[key] = list(rec.get("causes", []))
         if not log.exists():
             after[key] = before[key]
+            print(f"{key:28s} log {log} is missing: causes kept as stored")
             continue
         d = diagnose(log, plan, task.goal)
         after[key] = d.causes
