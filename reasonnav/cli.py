@@ -64,8 +64,8 @@ def _cmd_world_validate(args: argparse.Namespace) -> int:
     plan = report.plan
     if plan is None or errors:
         what = f"{len(errors)} error(s)" + (f", {len(warnings)} warning(s) counted as errors" if strict else "")
-        print(f"{args.world}: INVALID, {what}")
-        print_findings(report.findings, strict)
+        print(f"{args.world}: INVALID, {what}", file=sys.stderr)
+        print_findings(report.findings, strict, file=sys.stderr)
         return 2
     rooms = sum(len(f.rooms) for f in plan.floors)
     found = check_goal(plan, args.goal) if getattr(args, "goal", None) else None  # UnreachableGoalError: exit 2
@@ -86,9 +86,10 @@ def _cmd_suite_validate(args: argparse.Namespace) -> int:
     findings = check_suite(suite)
     errors = [f for f in findings if args.strict or f.severity == "error"]
     verdict = "INVALID" if errors else "valid"
+    out = sys.stderr if errors else sys.stdout
     print(f"{args.suite}: {verdict} ({len(suite.tasks)} task(s)), {len(errors)} error(s), "
-          f"{len(findings) - len(errors)} warning(s)")
-    print_findings(findings, args.strict)
+          f"{len(findings) - len(errors)} warning(s)", file=out)
+    print_findings(findings, args.strict, file=out)
     return 2 if errors else 0
 
 

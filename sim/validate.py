@@ -29,11 +29,12 @@ from __future__ import annotations
 
 import math
 import re
+import sys
 import tempfile
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Literal
+from typing import TYPE_CHECKING, Literal, TextIO
 
 import numpy as np
 
@@ -499,8 +500,9 @@ def validate_world(source: str | Path) -> WorldReport:
         plan = load_floorplan(source)
     except FloorPlanError as exc:
         findings = _load_findings(exc.issues)
-        findings.append(Finding("warning", "load", "plan", "the walls, clearance, connectivity, sign-arrow and "
-                                "agent checks run once the file loads", "fix the errors above"))
+        if not any(k in i.problem for i in exc.issues for k in ("no such floor-plan file", "not a floor-plan file")):
+            findings.append(Finding("warning", "load", "plan", "the walls, clearance, connectivity, sign-arrow and "
+                                    "agent checks run once the file loads", "fix the errors above"))
         return WorldReport(str(source), None, findings)
     return WorldReport(str(source), plan, check_plan(plan))
 
@@ -599,7 +601,7 @@ def check_suite(suite: Suite, cache_dir: Path | None = None) -> list[Finding]:
     return sorted(out, key=lambda f: f.severity != "error")
 
 
-def print_findings(findings: Sequence[Finding], strict: bool = False) -> None:
-    """Print one line per finding (errors first)."""
+def print_findings(findings: Sequence[Finding], strict: bool = False, file: TextIO | None = None) -> None:
+    """Print one line per finding (errors first), to ``file`` (default stdout)."""
     for f in findings:
-        print("  " + f.line(strict=strict))
+        print("  " + f.line(strict=strict), file=file or sys.stdout)

@@ -163,8 +163,8 @@ def test_loading_errors_are_listed_with_fixes(tmp_path: Path, capsys: pytest.Cap
     (err,) = report.errors()
     assert "room 101" in err.element and "overlaps" in err.problem and err.fix
     assert main(["world", "validate", str(path)]) == 2
-    out = capsys.readouterr().out
-    assert "INVALID" in out and "fix:" in out and "Traceback" not in out
+    err = capsys.readouterr().err
+    assert "broken.yaml: INVALID" in err and "fix:" in err and "Traceback" not in err
 
 
 def test_compass_signs_convert_to_arrows_and_reject_slanted_signs(tmp_path: Path) -> None:
@@ -186,7 +186,7 @@ def test_cli_validate_prints_each_problem_once_per_line(tmp_path: Path, capsys: 
     data = _world("small")
     data["floors"][0]["signs"][0]["rows"][1]["arrow"] = "left"
     assert main(["world", "validate", str(_write(tmp_path, data))]) == 2
-    lines = capsys.readouterr().out.splitlines()
+    lines = capsys.readouterr().err.splitlines()
     assert lines[0].endswith("INVALID, 1 error(s)")
     assert lines[1].strip().startswith("ERROR   [sign arrows]") and "(fix: set this row's arrow to right" in lines[1]
     assert main(["world", "validate", "hospital"]) == 0

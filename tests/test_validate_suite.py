@@ -74,7 +74,7 @@ def test_suite_validate_command_and_bench_refuse_before_running(tmp_path: Path,
                                                                 capsys: pytest.CaptureFixture[str]) -> None:
     bad = _suite(tmp_path, [{"id": "no-room", "world": "small", "goal": "999"}])
     assert main(["suite", "validate", str(bad)]) == 2
-    assert "INVALID" in capsys.readouterr().out
+    assert "INVALID" in capsys.readouterr().err
     out = tmp_path / "bench"
     assert main(["bench", "episodes", "--suite", str(bad), "--ablations", "full", "--out", str(out)]) == 2
     err = capsys.readouterr().err
