@@ -18,7 +18,7 @@ topic                                 type                                when
 ``/scan``                             sensor_msgs/msg/LaserScan           each new scan
 ``/map``                              nav_msgs/msg/OccupancyGrid          1 Hz, when the map changed
 ``/odom``                             nav_msgs/msg/Odometry               10 Hz (the robot's estimate)
-``/tf``                               tf2_msgs/msg/TFMessage              with odom and each image
+``/tf``                               tf2_msgs/msg/TFMessage              10 Hz: odom -> base_link, base_link -> camera
 ``/tf_static``                        tf2_msgs/msg/TFMessage              once (map -> odom)
 ``/ground_truth/pose``                geometry_msgs/msg/PoseStamped       10 Hz (simulator truth only)
 ``/plan``                             nav_msgs/msg/Path                   1 Hz, the path being followed
@@ -40,6 +40,7 @@ from __future__ import annotations
 import json
 import math
 import shutil
+import struct
 import time
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
@@ -427,10 +428,14 @@ class Recorder:
             for s in self.sinks:
                 s.add_topic(topic, msgtype, msgdef(msgtype))
         self._static_sent = False
+        self._tf: list[Any] = []
+        self._info_cache: tuple[Any, bytearray] | None = None
 
     # -- plumbing ---------------------------------------------------------------------------
     def _emit(self, topic: str, msg: Any, stamp: float) -> None:
-        data = serialize(msg, TOPICS[topic])
+        self._emit_raw(topic, serialize(msg, TOPICS[topic]), stamp)
+
+    def _emit_raw(self, topic: str, data: bytes, stamp: float) -> None:
         ns = max(0, int(round(stamp * 1e9)))
         for s in self.sinks:
             s.write(topic, ns, data)
@@ -481,6 +486,9 @@ class Recorder:
             self._guarded("/plan", lambda: self._plan(now))
         if self.root is not None and self._due("tree", now, c.tree_hz):
             self._guarded("/tree", lambda: self._tree(now))
+        if self._tf:  # the base and camera transforms of this tick in one message
+            tfs, self._tf = self._tf, []
+            self._guarded("/tf", lambda: self._emit("/tf", tf_msg(tfs), now))
         if self.log is not None:
             self._guarded("/episode/log", self._log_records)
         self.stats.cpu_s += time.thread_time() - c0
@@ -494,20 +502,26 @@ class Recorder:
             raise RecordError("JPEG encoding failed")
         self._emit("/camera/image_raw/compressed", compressed_image_msg(frame.stamp, "camera_optical", "jpeg",
                                                                        jpg.tobytes()), frame.stamp)
-        self._emit("/camera/camera_info", camera_info_msg(frame), frame.stamp)
+        # CameraInfo is the same every frame: serialised once, then only the stamp is written in.
+        key = (frame.width, frame.height, tuple(frame.intrinsics))
+        if self._info_cache is None or self._info_cache[0] != key:
+            self._info_cache = (key, bytearray(serialize(camera_info_msg(frame), TOPICS["/camera/camera_info"])))
+        raw = self._info_cache[1]
+        sec = math.floor(frame.stamp)
+        struct.pack_into("<iI", raw, 4, int(sec), int(round((frame.stamp - sec) * 1e9)) % 1_000_000_000)
+        self._emit_raw("/camera/camera_info", bytes(raw), frame.stamp)
         # The camera in the base frame: the robot's pose estimate undone from the frame's map pose.
         pose = self.robot.pose()
         cy, sy = math.cos(pose.yaw), math.sin(pose.yaw)
         world_T_base = np.array([[cy, -sy, 0, pose.x], [sy, cy, 0, pose.y], [0, 0, 1, 0], [0, 0, 0, 1]])
         base_T_cam = np.linalg.inv(world_T_base) @ np.asarray(frame.world_T_cam, dtype=float)
-        self._emit("/tf", tf_msg([_transform(frame.stamp, "base_link", "camera_optical", base_T_cam[:3, 3],
-                                             _quat_matrix(base_T_cam[:3, :3]))]), frame.stamp)
+        self._tf.append(_transform(frame.stamp, "base_link", "camera_optical", base_T_cam[:3, 3],
+                                   _quat_matrix(base_T_cam[:3, :3])))
 
     def _odom(self, now: float) -> None:
         pose = self.robot.pose()
         self._emit("/odom", odometry_msg(pose, now), now)
-        self._emit("/tf", tf_msg([_transform(now, "odom", "base_link", (pose.x, pose.y, 0.0),
-                                             _quat_yaw(pose.yaw))]), now)
+        self._tf.append(_transform(now, "odom", "base_link", (pose.x, pose.y, 0.0), _quat_yaw(pose.yaw)))
         if self.truth is not None:
             self._emit("/ground_truth/pose", pose_stamped_msg(self.truth(), now), now)
 

@@ -64,7 +64,10 @@ def test_bag_has_every_topic_with_the_log_counts(recorded: tuple[Path, object, t
     assert 9 * SHORT <= counts["/scan"] <= 10 * SHORT + 2
     assert 2 <= counts["/map"] <= SHORT + 2
     assert counts["/odom"] == counts["/ground_truth/pose"] >= 9 * SHORT
-    assert counts["/tf"] == counts["/odom"] + counts["/camera/image_raw/compressed"]
+    transforms = Counter(t.child_frame_id for m in msgs["/tf"] for t in m.transforms)
+    assert transforms == {"base_link": counts["/odom"], "camera_optical": counts["/camera/image_raw/compressed"]}
+    stamps = [m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec for m in msgs["/camera/camera_info"]]
+    assert stamps == [m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec for m in msgs["/camera/image_raw/compressed"]]
     assert counts["/tf_static"] == 1
     assert counts["/tree"] >= SHORT - 1  # at least one snapshot a second
 
@@ -146,6 +149,7 @@ def test_hospital_demo_bag(tmp_path: Path) -> None:
                                     progress=False))
     assert res.success
     counts, _, _ = _read_mcap(tmp_path / "demo" / "bag" / "bag.mcap")
+    print(dict(counts))
     assert set(counts) == set(TOPICS)
     log = [json.loads(line) for line in (tmp_path / "demo" / "episode.jsonl").read_text().splitlines()]
     kinds = Counter(r["kind"] for r in log)

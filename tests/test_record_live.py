@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import json
 import struct
+import tempfile
+from pathlib import Path
 
 import pytest
 from websockets.sync.client import connect
@@ -70,3 +72,47 @@ def test_a_busy_port_or_a_public_address_is_a_user_error() -> None:
         view.close()
     with pytest.raises(LiveViewError, match="loopback"):
         LiveView(port=0, host="0.0.0.0")
+
+
+def test_run_episode_with_view_serves_every_topic_while_it_drives() -> None:
+    """`reasonnav run --view`: a client connected during a (short) episode gets the recorder's topics."""
+    import socket
+    import threading
+    import time
+
+    from reasonnav.episode import EpisodeConfig, run_episode
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    seen: dict[str, object] = {"topics": set(), "odom": 0}
+
+    def client() -> None:
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline:
+            try:
+                ws = connect(f"ws://127.0.0.1:{port}", subprotocols=["foxglove.sdk.v1"], open_timeout=2)
+            except OSError:
+                time.sleep(0.05)
+                continue
+            with ws:
+                adv = _recv_json(ws, "advertise")
+                chans = {c["topic"]: c["id"] for c in adv["channels"]}
+                seen["topics"] = set(chans)
+                ws.send(json.dumps({"op": "subscribe", "subscriptions": [{"id": 1, "channelId": chans["/odom"]}]}))
+                try:
+                    while True:
+                        msg = ws.recv(timeout=5)
+                        if isinstance(msg, bytes) and msg[0] == 0x01:
+                            seen["odom"] = int(seen["odom"]) + 1  # type: ignore[call-overload]
+                except Exception:  # the server stopped at the episode's end
+                    return
+
+    th = threading.Thread(target=client, daemon=True)
+    th.start()
+    res = run_episode(EpisodeConfig(world="hospital", goal="3027", time_limit=8.0, view_port=port, progress=False,
+                                    out_dir=Path(tempfile.mkdtemp()) / "ep"))
+    th.join(timeout=30)
+    assert not res.success and res.recording["bag"] is None
+    assert seen["topics"] == set(TOPICS)
+    assert int(seen["odom"]) > 0  # type: ignore[call-overload]
