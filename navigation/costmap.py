@@ -16,6 +16,7 @@ up to the inflation radius). The result is bit-identical to inflating the whole 
 from __future__ import annotations
 
 import math
+import sys
 import threading
 import weakref
 from dataclasses import dataclass
@@ -96,6 +97,10 @@ def inflate(
 class _Inflated:
     revision: int
     costs: np.ndarray  # read-only, handed out as is
+    # The costmap handed out before and its revision: reused (updated in place) once nobody
+    # holds it, so an update never copies the whole map.
+    spare: np.ndarray | None = None
+    spare_revision: int = 0
 
 
 # One costmap per (mapper history, settings); entries go when the history does (a map reset).
@@ -127,8 +132,20 @@ def _inflate_incremental(
         return entry.costs
     args = (grid.resolution, robot_radius, inflation_radius, cost_scaling, unknown_cost)
     costs = None
+    boxes: list[tuple[int, int, int, int]] = []
     if entry is not None and events is not None:
-        costs, boxes = replay(events, entry.costs, UNKNOWN)
+        spare_events = None
+        # Held only by the entry (and the call's argument): no caller holds it or a view of it.
+        if entry.spare is not None and sys.getrefcount(entry.spare) == 2:
+            spare_events = history.since(entry.spare_revision, grid.revision)
+        if spare_events is not None and entry.spare is not None and entry.spare.shape == grid.shape and not any(
+            kind == "shift" for kind, _ in spare_events
+        ):
+            costs = entry.spare
+            costs.flags.writeable = True
+            boxes = [p for _, p in spare_events]
+        else:
+            costs, boxes = replay(events, entry.costs, UNKNOWN)
         if costs.shape != grid.shape:
             costs = None
     if costs is None:
@@ -151,7 +168,10 @@ def _inflate_incremental(
         if old is None or old.revision <= grid.revision:
             if len(entries) >= 4 and key not in entries:
                 entries.pop(next(iter(entries)))
-            entries[key] = _Inflated(grid.revision, costs)
+            if old is not None and old.costs is not costs:
+                entries[key] = _Inflated(grid.revision, costs, old.costs, old.revision)
+            else:
+                entries[key] = _Inflated(grid.revision, costs)
     return costs
 
 

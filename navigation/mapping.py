@@ -18,6 +18,7 @@ only instead of redoing the whole map (see ``navigation/costmap.py``, ``percepti
 from __future__ import annotations
 
 import math
+import sys
 import threading
 from collections import deque
 from dataclasses import dataclass
@@ -157,20 +158,26 @@ def merge_boxes(boxes: list[Box]) -> list[Box]:
 
 
 def replay(
-    events: list[tuple[str, tuple[int, int, int, int]]], array: np.ndarray, fill: int | float, pad: int = 0
+    events: list[tuple[str, tuple[int, int, int, int]]],
+    array: np.ndarray,
+    fill: int | float,
+    pad: int = 0,
+    copy: bool = True,
 ) -> tuple[np.ndarray, list[Box]]:
     """Apply a history's growth shifts to a cached per-cell array; collect the changed boxes.
 
     Args:
         events: from :meth:`MapHistory.since`.
-        array: a consumer's per-cell result for the older revision (not modified).
+        array: a consumer's per-cell result for the older revision (not modified unless ``copy``
+            is False).
         fill: value for cells the grid gained (they are in the returned boxes anyway).
         pad: cells of padding the consumer's array has around the grid on every side.
+        copy: when False and the grid did not grow, ``array`` itself is returned (to update in place).
 
     Returns:
         (the array, copied, in the newer revision's shape; the changed boxes in its coordinates).
     """
-    out = array.copy()
+    out = array.copy() if copy or any(kind == "shift" for kind, _ in events) else array
     boxes: list[Box] = []
     for kind, p in events:
         if kind == "shift":
@@ -411,7 +418,11 @@ class OccupancyMapper:
         # The published values, kept up to date scan by scan: -1 never observed, else 0..100.
         self._data = np.full(shape, -1, dtype=np.int8)
         self._history = MapHistory()
-        self._published: MapGrid | None = None
+        self._published = False  # whether a grid handed out shares self._data
+        # Double buffering: the buffer published before, and the revision it holds; reused (brought
+        # up to date box by box) once nobody holds it, so publishing never copies the whole map.
+        self._spare: np.ndarray | None = None
+        self._spare_revision = 0
 
     @property
     def origin(self) -> tuple[float, float]:
@@ -487,10 +498,29 @@ class OccupancyMapper:
         return box
 
     def _writable_data(self) -> np.ndarray:
-        """The data array, copied first if the last published grid shares it (copy on write)."""
-        if self._published is not None:
-            self._data = self._data.copy()
-            self._published = None
+        """The data array, made private first if the last published grid shares it (copy on write).
+
+        The spare buffer is reused when no grid, array or view of it is alive any more (its
+        reference count says so): only the boxes changed since it was current are copied.
+        Otherwise the data is copied whole.
+        """
+        if not self._published:
+            return self._data
+        # Held only by self._spare (and the call's argument): no grid or view of it is alive.
+        free = self._spare is not None and sys.getrefcount(self._spare) == 2
+        front = self._data
+        spare = self._spare
+        events = None
+        if free and spare is not None and spare.shape == front.shape:
+            events = self._history.since(self._spare_revision, self._history.revision)
+        if events is not None and spare is not None:
+            for r0, r1, c0, c1 in merge_boxes([p for kind, p in events if kind == "box"]):
+                spare[r0:r1, c0:c1] = front[r0:r1, c0:c1]
+            self._data = spare
+        else:
+            self._data = front.copy()
+        self._spare, self._spare_revision = front, self._history.revision
+        self._published = False
         return self._data
 
     def _ensure_covers(self, x0: float, y0: float, x1: float, y1: float) -> None:
@@ -524,7 +554,7 @@ class OccupancyMapper:
             lo[dr : dr + rows, dc : dc + cols] = self._logodds
             data[dr : dr + rows, dc : dc + cols] = self._data
         self._logodds, self._data, self._origin = lo, data, (nox, noy)
-        self._published = None  # the new array is not shared
+        self._published, self._spare = False, None  # the new array is not shared
         # The new cells are unknown; consumers recompute around them (their old border cells too).
         self._history.record("shift", (dr, dc, nrows, ncols))
         for box in _new_strips(dr, dc, rows, cols, nrows, ncols):
@@ -550,7 +580,7 @@ class OccupancyMapper:
         grid = MapGrid(data=view, resolution=self.config.resolution, origin=self._origin, stamp=stamp)
         grid.history = self._history
         grid.revision = self._history.revision
-        self._published = grid
+        self._published = True
         return grid
 
     def explored_area(self) -> float:

@@ -209,8 +209,8 @@ def _extract_incremental(
                 _STATS["full"] += 1
             else:
                 _STATS["incremental"] += 1
-                state.navigable, boxes = replay(events, state.navigable, 0, pad=1)
-                state.touches, _ = replay(events, state.touches, 0, pad=1)
+                state.navigable, boxes = replay(events, state.navigable, 0, pad=1, copy=False)
+                state.touches, _ = replay(events, state.touches, 0, pad=1, copy=False)
                 # Both masks depend on data within rad + 1 cells: update box + that, from crops + that.
                 reach = rad + 2
                 padded = [(b[0] + 1, b[1] + 1, b[2] + 1, b[3] + 1) for b in boxes]

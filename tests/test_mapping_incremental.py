@@ -167,3 +167,27 @@ def test_occupancy_values_and_integrate_at_an_explicit_pose() -> None:
     a.integrate(scan, pose=moved)
     b.integrate(LaserScan(scan.angle_min, scan.angle_increment, scan.ranges, scan.range_max, moved, scan.stamp))
     assert np.array_equal(a.grid().data, b.grid().data) and a.origin == b.origin
+
+
+def test_double_buffered_publishing_matches_reference() -> None:
+    # The robot keeps only its latest grid, so the mapper reuses the buffer published before it,
+    # bringing it up to date box by box; the grids must still be exact, and old grids unchanged.
+    scans = recorded_run().scans
+    cfg = MappingConfig()
+    mapper, ref = OccupancyMapper(cfg), WholeMapReference(cfg)
+    buffers = set()
+    held = None
+    for i, scan in enumerate(scans):
+        mapper.integrate(scan)
+        ref.integrate(scan)
+        if i % 5 == 4:
+            held = mapper.grid()  # the previous grid is dropped here, as SimRobot.occupancy does
+            buffers.add(id(held.data.base))
+            assert np.array_equal(held.data, ref.grid_data()), f"scan {i}"
+    assert held is not None
+    kept = held.data.copy()
+    for scan in scans[:50]:
+        mapper.integrate(scan)
+    assert np.array_equal(held.data, kept)
+    # Two buffers in turn, plus one new buffer each time the map grew.
+    assert len(buffers) < 20
