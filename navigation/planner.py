@@ -365,11 +365,13 @@ def _astar(
     """A* from ``s`` to ``t`` over padded half weights; ``s``, ``t`` are flat indices into ``half``.
 
     Priority: potential (cost from the start) + ``w_min`` * octile distance to the goal, an
-    admissible and consistent bound for steps costing length times mean weight >= w_min. The binary
+    admissible and consistent bound for steps costing length times mean weight >= w_min. A 4-ary
     heap holds uint64 keys (the priority in 44-bit fixed point, then the Chebyshev distance to the
     goal in cells, so equal priorities pop the node nearest the goal first: no flooding of plateaus
     of equal cost) beside int32 cells. A cell is expanded when its newest entry pops; older entries
-    of it (pushed before it was reached more cheaply) are stale and skipped.
+    of it (pushed before it was reached more cheaply) are stale and skipped. No predecessor array:
+    the path walks back from the goal through neighbours whose potential plus the step equals the
+    cell's own, bit for bit, as it was computed.
 
     Returns:
         (status, cost, path): status 1 found, 0 no path, 2 the heap needs more than ``cap``
@@ -385,7 +387,6 @@ def _astar(
     tie_max = (1 << 20) - 1
     inv_cols = 1.0 / cols
     pot = np.full(n, np.inf, dtype=np.float64)
-    pred = np.empty(n, dtype=np.int32)
     closed = np.zeros(n, dtype=np.uint8)
     hk = np.empty(cap, dtype=np.uint64)
     hv = np.empty(cap, dtype=np.int32)
@@ -394,7 +395,6 @@ def _astar(
     dc = abs(s - s_row * cols - t_col)
     hs = max(dr, dc) * w_min + okk * min(dr, dc)
     pot[s] = 0.0
-    pred[s] = -1
     hk[0] = np.uint64((np.int64(hs * scale) << 20) | min(max(dr, dc), tie_max))
     hv[0] = s
     size = 1
@@ -407,15 +407,16 @@ def _astar(
             lv = hv[size]
             i = 0
             while True:
-                c = 2 * i + 1
+                c = 4 * i + 1
                 if c >= size:
                     break
                 ck = hk[c]
-                if c + 1 < size:
-                    k2 = hk[c + 1]
-                    if k2 < ck:
-                        c += 1
-                        ck = k2
+                end = min(c + 4, size)
+                for q in range(c + 1, end):
+                    kq = hk[q]
+                    if kq < ck:
+                        c = q
+                        ck = kq
                 if ck < lk:
                     hk[i] = ck
                     hv[i] = hv[c]
@@ -478,7 +479,6 @@ def _astar(
             pv = pu + ln * (wu + np.float64(flat[v]))  # inf on impassable cells and the border
             if pv < pot[v]:
                 pot[v] = pv
-                pred[v] = u
                 closed[v] = 0  # reopened if it was expanded (only through quantised priorities)
                 dr = abs(rr - t_row)
                 dc = abs(cc - t_col)
@@ -491,7 +491,7 @@ def _astar(
                 i = size
                 size += 1
                 while i > 0:
-                    p = (i - 1) >> 1
+                    p = (i - 1) >> 2
                     pk = hk[p]
                     if key < pk:
                         hk[i] = pk
@@ -503,19 +503,42 @@ def _astar(
                 hv[i] = v
     if not found:
         return 0, math.inf, np.empty((0, 2), dtype=np.int64)
-    count = 1
+    # Walk back from the goal: a parent is a neighbour whose potential plus the step is exactly ours.
+    offs = np.array([-cols - 1, -cols, -cols + 1, -1, 1, cols - 1, cols, cols + 1], dtype=np.int64)
+    lens = np.array([diag, 1.0, diag, 1.0, 1.0, diag, 1.0, diag])
+    buf = np.empty(n if n < 1 << 22 else 1 << 22, dtype=np.int64)
+    count = 0
     node = t
+    buf[0] = t
+    count = 1
     while node != s:
-        node = pred[node]
+        best = -1
+        bestp = np.inf
+        pn = pot[node]
+        wn_ = np.float64(flat[node])
+        for k in range(8):
+            v = node + offs[k]
+            pv = pot[v]
+            if pv < pn:
+                if pv + lens[k] * (np.float64(flat[v]) + wn_) == pn:
+                    best = v
+                    break
+                if pv < bestp:
+                    bestp = pv
+                    best = v
+        node = best
+        if count == buf.size:
+            grown = np.empty(buf.size * 2, dtype=np.int64)
+            grown[:count] = buf[:count]
+            buf = grown
+        buf[count] = node
         count += 1
     path = np.empty((count, 2), dtype=np.int64)
-    node = t
-    for i in range(count - 1, -1, -1):
+    for i in range(count):
+        node = buf[count - 1 - i]
         r = node // cols
         path[i, 0] = r - 1
         path[i, 1] = node - r * cols - 1
-        if i > 0:
-            node = pred[node]
     return 1, pot[t], path
 
 
