@@ -55,13 +55,21 @@ def _bench_nav(argv: list[str]) -> int:
         prog="reasonnav bench nav",
         description="Low-level stream benchmark: (a) sim time / wall time of an exploration episode with the "
         "camera on, (b) our NavFn-style planner against pyastar2d on the same 1000x1000 grids, (c) frontier "
-        "extraction time on a large map, (d) peak memory of an exploration episode in a 200-room building.",
+        "extraction time on a large map, (d) peak memory of an exploration episode in a 200-room building, "
+        "(e) the map pipeline (map update, inflation, frontiers, planning) replayed from recorded exploration "
+        "scans, incremental against whole-map, CPU ms per simulated second.",
     )
     p.add_argument("--time-limit", type=float, default=120.0, help="simulated seconds per episode (default 120)")
     p.add_argument("--world", default="hospital", help="world for (a) (default: hospital)")
     p.add_argument("--rooms", type=int, default=200, help="rooms of the generated building for (d)")
-    p.add_argument("--skip-episodes", action="store_true", help="only (b) and (c)")
+    p.add_argument("--skip-episodes", action="store_true", help="only (b), (c) and (e)")
+    p.add_argument("--map-seconds", type=float, default=60.0,
+                   help="simulated seconds of exploration recorded per world for (e); 0 skips (e) (default 60)")
+    p.add_argument("--map-rooms", type=int, default=800, help="rooms of the generated building for (e) (default 800)")
     args = p.parse_args(argv)
+    if args.map_seconds < 0 or not 2 <= args.map_rooms <= 2000:
+        print("reasonnav bench nav: --map-seconds must be >= 0 and --map-rooms within 2..2000", file=sys.stderr)
+        return 2
     from reasonnav.navigation.bench import run_nav_bench
 
     def episode_fn() -> dict[str, Any]:
@@ -78,7 +86,8 @@ def _bench_nav(argv: list[str]) -> int:
         }
 
     t0 = time.perf_counter()
-    run_nav_bench(out=sys.stdout, episode_fn=None if args.skip_episodes else episode_fn)
+    run_nav_bench(out=sys.stdout, episode_fn=None if args.skip_episodes else episode_fn,
+                  map_seconds=args.map_seconds, map_rooms=args.map_rooms)
     print(f"bench nav took {time.perf_counter() - t0:.1f} s wall")
     return 0
 
