@@ -127,3 +127,126 @@ class OnFloor(RobotBehaviour):
         if target is not None and int(self.robot.floor()) == int(target):
             return Status.SUCCESS
         return self.fail(f"on floor {self.robot.floor()}, wanted {target}")
+
+
+#: Blackboard key (in :data:`keys.NAMESPACE`): the robot went into an elevator car during this ride
+#: and has not left it yet, so a failed ride must get it out before the tree goes on.
+IN_CAR = "elevator_in_car"
+
+
+class MarkInCar(RobotBehaviour):
+    """Set (or clear) the in-car flag; always SUCCESS.
+
+    Args:
+        name: node name.
+        inside: the value to record.
+    """
+
+    WRITES = (IN_CAR,)
+
+    def __init__(self, name: str = "Mark in car", inside: bool = True) -> None:
+        super().__init__(name=name)
+        self.inside = inside
+
+    def update(self) -> Status:
+        """Record."""
+        self.bb.set(IN_CAR, self.inside)
+        return Status.SUCCESS
+
+
+class InCar(RobotBehaviour):
+    """SUCCESS when the in-car flag is set (the robot entered a car and has not left it)."""
+
+    READS = (IN_CAR,)
+
+    def __init__(self, name: str = "Inside the car?") -> None:
+        super().__init__(name=name)
+
+    def update(self) -> Status:
+        """Read the flag."""
+        return Status.SUCCESS if self.read(IN_CAR, False) else self.fail("not inside a car")
+
+
+class OpenCarDoors(RobotBehaviour):
+    """Press the button of the floor the car stands at: its doors open (or stay open).
+
+    FAILURE when no button could be pressed (the clean-up goes on anyway: the doors may be open).
+    """
+
+    def __init__(self, name: str = "Open the doors") -> None:
+        super().__init__(name=name)
+
+    def update(self) -> Status:
+        """Press once."""
+        target = f"floor:{int(self.robot.floor())}"
+        ok = bool(self.robot.press(target))
+        self.log.write("press", button=target, pressed=ok, why="leave the car after a failed ride")
+        return Status.SUCCESS if ok else self.fail(f"no reachable {target!r} button inside the car")
+
+
+class FloorChanged(RobotBehaviour):
+    """SUCCESS when the robot is on another floor than the one its maps were made on."""
+
+    READS = (keys.FLOOR,)
+
+    def __init__(self, name: str = "Floor changed?") -> None:
+        super().__init__(name=name)
+
+    def update(self) -> Status:
+        """Compare the robot's floor with the recorded one."""
+        mapped = self.read(keys.FLOOR)
+        if mapped is not None and int(mapped) != int(self.robot.floor()):
+            return Status.SUCCESS
+        return self.fail("same floor")
+
+
+class NoteRideFailure(RobotBehaviour):
+    """Note why ``ride`` failed (its deepest failed step), first thing after it failed; SUCCESS.
+
+    Ticked right after the ride fails, while its children still hold their statuses (a Selector
+    invalidates them on its next tick).
+
+    Args:
+        ride: the ride's subtree.
+        name: node name.
+    """
+
+    def __init__(self, ride: object, name: str = "Why did the ride fail?") -> None:
+        super().__init__(name=name)
+        self.ride = ride
+        self.reason = ""
+
+    def update(self) -> Status:
+        """Find the reason."""
+        self.reason = "the ride did not complete"
+        for node in self.ride.iterate():  # type: ignore[attr-defined] - children before parents
+            if node is not self.ride and node.status == Status.FAILURE and node.feedback_message:
+                self.reason = f"{node.name}: {node.feedback_message}"  # the deepest failed step says most
+                break
+        self.feedback_message = self.reason
+        return Status.SUCCESS
+
+
+class RideFailed(RobotBehaviour):
+    """Record a failed elevator ride with its reason (from ``note``) and FAIL with it.
+
+    Args:
+        note: the :class:`NoteRideFailure` ticked when the ride failed.
+        name: node name.
+    """
+
+    READS = (IN_CAR,)
+
+    def __init__(self, note: NoteRideFailure, name: str = "Ride failed") -> None:
+        super().__init__(name=name)
+        self.note = note
+
+    def update(self) -> Status:
+        """Log ``elevator_ride_failed`` and return FAILURE."""
+        reason = self.note.reason or "the ride did not complete"
+        inside = bool(self.read(IN_CAR, False))
+        pose = self.robot.pose()
+        self.log.write("elevator_ride_failed", reason=reason, still_in_car=inside, floor=int(self.robot.floor()),
+                       x=round(pose.x, 2), y=round(pose.y, 2))
+        where = "the robot is still in the car" if inside else "the robot is out of the car"
+        return self.fail(f"elevator ride failed: {reason}; {where}")

@@ -118,7 +118,8 @@ def shorten(text: str, limit: int = MAX_MESSAGE_CHARS) -> str:
     return f"{text[: max(0, limit - 40)]}... [{len(text) - limit + 40} more characters]"
 
 
-_URL_USERINFO = re.compile(r"(?P<scheme>[A-Za-z][A-Za-z0-9+.\-]*://)(?P<info>[^/\s@]+)@")
+# Bounded repetitions: linear time on a megabyte of text (an unbounded scheme is quadratic).
+_URL_USERINFO = re.compile(r"(?P<scheme>\b[A-Za-z][A-Za-z0-9+.\-]{0,15}://)(?P<info>[^/\s@]{1,256})@")
 _BEARER = re.compile(r"(?i)(bearer\s+)[^\s'\"]+")
 _KEYLIKE = re.compile(r"\b(sk-[A-Za-z0-9_\-]{6})[A-Za-z0-9_\-]+")
 _QUERY_SECRET = re.compile(r"(?i)([?&](?:api[_-]?key|key|token|access_token|password)=)[^&\s'\"]+")
