@@ -507,7 +507,8 @@ def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m reasonnav.failures",
                                 description="Re-classify the failed episodes of a bench results folder from "
                                 "their logs and print the failure table before and after.")
-    p.add_argument("results", help="a bench --out folder (holding <ablation>/<task>/result.json)")
+    p.add_argument("results", nargs="+", help="bench --out folder(s) (holding <ablation>/<task>/result.json); "
+                   "with several, episodes are named <folder>/<ablation>/<task>")
     p.add_argument("--suite", help="suite file or name (default: the name stored in the results)")
     p.add_argument("--labels", help="YAML mapping '<ablation>/<task>': hand-labelled primary cause")
     p.add_argument("--write", action="store_true", help="store the new causes in each result.json")
@@ -518,17 +519,17 @@ def main(argv: list[str] | None = None) -> int:
     from reasonnav.evaluation import load_suite, resolve_world
     from reasonnav.sim.floorplan import load_floorplan
 
-    root = Path(args.results)
-    results = sorted(root.glob("*/*/result.json"))
+    roots = [Path(r) for r in args.results]
+    results = [(root, path) for root in roots for path in sorted(root.glob("*/*/result.json"))]
     if not results:
-        print(f"error: no */*/result.json under {root}", file=sys.stderr)
+        print(f"error: no */*/result.json under {', '.join(map(str, roots))}", file=sys.stderr)
         return 2
     before: dict[str, list[str]] = {}
     after: dict[str, list[str]] = {}
     metrics: dict[str, Metrics] = {}
     plans: dict[str, Any] = {}
     suite = None
-    for path in results:
+    for root, path in results:
         rec = json.loads(path.read_text(encoding="utf-8"))
         if suite is None:
             suite = load_suite(args.suite or rec.get("suite", "hospital"))
@@ -536,6 +537,8 @@ def main(argv: list[str] | None = None) -> int:
         if task is None:
             continue
         key = f"{rec['ablation']}/{rec['task']}"
+        if len(roots) > 1:
+            key = f"{root.name}/{key}"
         world = resolve_world(task.world, suite.base_dir, root / "worlds")
         plan = plans.setdefault(world, load_floorplan(world))
         log = Path(rec["log_path"])
@@ -554,7 +557,7 @@ def main(argv: list[str] | None = None) -> int:
         after[key] = d.causes
         m = metrics[key]
         iou = m.map_iou if m.map_iou is not None else float("nan")
-        print(f"{key:28s} before {', '.join(before[key]) or '-':55s} after {', '.join(d.causes)}"
+        print(f"{key:36s} before {', '.join(before[key]) or '-':55s} after {', '.join(d.causes)}"
               f"  [pose err {m.pose_error_max or 0:.2f} m, IoU {iou:.2f}]")
         if args.evidence:
             for line in d.evidence:
