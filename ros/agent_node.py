@@ -7,6 +7,11 @@ image and the tree status for monitoring. ``--speech local`` (or ``-p speech_mod
 through the robot's own loudspeaker and microphone (:class:`reasonnav.speech.LocalSpeech`).
 Ctrl-C (SIGINT) or SIGTERM stops the tree (the goal is cancelled, the base stopped), flushes the
 log and destroys the node.
+
+Arguments are checked before anything waits for topics (bad ones: one line, exit 2). While the
+episode runs, an input watchdog ends it with ``robot not responding: <topics>`` (exit 1, clean
+shutdown) when /odom, /scan or the camera stream stay silent for ``--input-timeout`` wall seconds
+(ROS parameter ``input_timeout``, default 5 s): a dead simulator or driver never hangs the agent.
 """
 
 from __future__ import annotations
@@ -33,9 +38,15 @@ def build_ros_parser() -> argparse.ArgumentParser:
     p.add_argument("--goal", default=None, help="the task: a room number (3027) or a staff name")
     p.add_argument("--backend", default="offline", help="decision backend: offline, openai, closest, random "
                                                        "(default: offline)")
-    p.add_argument("--detector", default="sim", choices=["sim", "hog", "owl"],
+    p.add_argument("--detector", default=None, choices=["sim", "hog", "owl"],
                    help="object detector: sim (segmentation from `reasonnav sim --ros`, needs --world), hog "
-                        "(OpenCV people only) or owl (OWL-ViT, needs local weights) (default: sim)")
+                        "(OpenCV people only) or owl (OWL-ViT, needs --owl-model) (default: the detector ROS "
+                        "parameter, else sim)")
+    p.add_argument("--owl-model", default=None, help="with --detector owl: local OWL-ViT/OWLv2 checkpoint folder "
+                   "(default: the owl_model ROS parameter)")
+    p.add_argument("--input-timeout", type=float, default=None,
+                   help="wall seconds without /odom, /scan or camera before the episode ends 'robot not "
+                        "responding' (default: the input_timeout ROS parameter, 5; 0: never)")
     p.add_argument("--world", default=None, help="with --detector sim: the world the simulator node serves")
     p.add_argument("--use-sim-time", action="store_true", help="follow /clock (set for `reasonnav sim --ros`)")
     p.add_argument("--time-limit", type=float, default=900.0, help="robot seconds (default: 900, the paper's)")
@@ -54,17 +65,87 @@ def build_ros_parser() -> argparse.ArgumentParser:
     return p
 
 
-def _detector(args: argparse.Namespace) -> Any:
-    if args.detector == "hog":
+def check_args(args: argparse.Namespace) -> None:
+    """Every check that needs no topic: run before the node waits for the robot.
+
+    Raises:
+        GoalError, UnreachableGoalError, ArgumentError, DomainIdError, OutputPathError,
+        DetectorUnavailable, FloorPlanError: one line each (exit 2).
+    """
+    import math
+
+    from reasonnav.episode import parse_goal
+    from reasonnav.errors import ArgumentError, DomainIdError
+
+    parse_goal(args.goal)
+    from reasonnav.vlm.factory import BACKEND_NAMES
+
+    if args.backend not in BACKEND_NAMES:
+        raise ArgumentError(f"--backend {args.backend!r} is not one of {', '.join(BACKEND_NAMES)}")
+    for name, lo in (("time_limit", 0.0), ("wait", 0.0)):
+        v = getattr(args, name)
+        if not (math.isfinite(v) and v > lo):
+            raise ArgumentError(f"--{name.replace('_', '-')} must be a number of seconds > 0, got {v}")
+    if not (math.isfinite(args.tick) and 0 < args.tick <= 1.0):
+        raise ArgumentError(f"--tick must be in (0, 1] s, got {args.tick}")
+    if args.input_timeout is not None and not (math.isfinite(args.input_timeout) and args.input_timeout >= 0):
+        raise ArgumentError(f"--input-timeout must be >= 0 s, got {args.input_timeout}")
+    dom = args.domain_id if args.domain_id is not None else os.environ.get("ROS_DOMAIN_ID")
+    if dom not in (None, ""):
+        try:
+            ok = 0 <= int(dom) <= 232
+        except ValueError:
+            ok = False
+        if not ok:
+            raise DomainIdError(f"ROS domain id must be a whole number in 0..232, got {dom!r}"
+                                + (" (from $ROS_DOMAIN_ID)" if args.domain_id is None else ""))
+    from reasonnav.cli import check_out_dir
+
+    check_out_dir(Path(args.out))
+    if args.detector is not None:
+        _check_detector(args.detector, args.world, args.owl_model)
+    if args.world:
+        from reasonnav.sim.floorplan import load_floorplan
+        from reasonnav.sim.goalcheck import check_goal
+
+        check_goal(load_floorplan(args.world), args.goal)
+
+
+def _check_detector(kind: str, world: str | None, owl_model: str | None) -> None:
+    """The prerequisites of a detector choice (DetectorUnavailable: exit 2)."""
+    from reasonnav.perception.detector import DetectorUnavailable
+
+    if kind == "sim" and not world:
+        raise DetectorUnavailable("--detector sim needs --world (the world `reasonnav sim --ros` serves)")
+    if kind == "owl":
+        if not owl_model:
+            raise DetectorUnavailable("--detector owl needs --owl-model DIR (or -p owl_model:=DIR): a local "
+                                      "OWL-ViT/OWLv2 checkpoint folder (nothing is downloaded)")
+        if not Path(owl_model).is_dir():
+            raise DetectorUnavailable(f"OWL weights folder {owl_model!r} does not exist (a local OWL-ViT/OWLv2 "
+                                      "checkpoint folder with config.json and weights)")
+
+
+def detector_choice(args: argparse.Namespace, params: dict[str, Any] | None = None) -> tuple[str, str | None]:
+    """(detector kind, OWL folder): the command line first, then the ``detector`` / ``owl_model`` ROS parameters."""
+    params = params or {}
+    kind = args.detector or str(params.get("detector") or "") or "sim"
+    owl = args.owl_model or str(params.get("owl_model") or "") or None
+    return kind, owl
+
+
+def _detector(args: argparse.Namespace, params: dict[str, Any] | None = None) -> Any:
+    """Build the detector chosen by :func:`detector_choice` (DetectorUnavailable: what is missing)."""
+    kind, owl_model = detector_choice(args, params)
+    _check_detector(kind, args.world, owl_model)
+    if kind == "hog":
         from reasonnav.perception.hog import HogPersonDetector
 
         return HogPersonDetector()
-    if args.detector == "owl":
+    if kind == "owl":
         from reasonnav.perception.owl import OwlDetector
 
-        return OwlDetector()
-    if not args.world:
-        raise SystemExit("reasonnav ros: error: --detector sim needs --world (the world `reasonnav sim --ros` serves)")
+        return OwlDetector(str(owl_model))
     # The simulator node builds the same world in the same order, so its body ids match these labels.
     from reasonnav.perception.sim_detector import SimDetector, SimDetectorConfig
     from reasonnav.sim.floorplan import load_floorplan
@@ -123,7 +204,15 @@ def run_agent(robot: Any, goal: str | None, backend_name: str, detector: Any, ti
     log.write("episode_start", goal=goal, goal_room=goal_room, start=robot.pose(), floor=robot.floor(),
               backend=backend_name, transport="ros2")
     t0 = robot.clock()
-    state = {"next": t0}
+    state: dict[str, Any] = {"next": t0, "silent": []}
+    silent_inputs = getattr(robot, "silent_inputs", None)  # the ROS robot's input watchdog
+
+    def until() -> bool:
+        if stop["flag"]:
+            return True
+        if silent_inputs is not None:
+            state["silent"] = silent_inputs()
+        return bool(state["silent"])
     from reasonnav.record import finish_recording, open_recorder
 
     recorder = open_recorder(record, out_dir, robot, bank=agent.bank, log=log, root=agent.root)
@@ -141,10 +230,13 @@ def run_agent(robot: Any, goal: str | None, backend_name: str, detector: Any, ti
             robot.publish_status(py_trees.display.unicode_tree(agent.root, show_status=True))
 
     try:
-        status, failure = agent.run(max_time=time_limit + 30.0, until=lambda: stop["flag"], on_step=on_step)
+        status, failure = agent.run(max_time=time_limit + 30.0, until=until, on_step=on_step)
     finally:
         robot.cancel()
     success = agent.succeeded(status)
+    if state["silent"] and not success:
+        failure = "robot not responding: " + ", ".join(state["silent"])
+        log.write("robot_not_responding", topics=state["silent"])
     if not success and not failure:
         failure = "interrupted" if stop["flag"] else "timeout"
     result = {"success": success, "duration": round(robot.clock() - t0, 3),
@@ -164,6 +256,15 @@ def main_ros(argv: list[str] | None = None) -> int:
 
     own, ros_args = _split_ros_args(list(sys.argv[1:] if argv is None else argv))
     args = build_ros_parser().parse_args(own)
+    try:
+        check_args(args)  # before any node exists or any topic is waited for
+    except Exception as exc:  # noqa: BLE001 - user errors get one line
+        from reasonnav.errors import is_user_error, user_message
+
+        if not is_user_error(exc):
+            raise
+        print(f"reasonnav ros: error: {user_message(exc)}", file=sys.stderr, flush=True)
+        return 2
     if args.localhost:
         from reasonnav.ros.env import isolate_ros_graph
 
@@ -173,15 +274,17 @@ def main_ros(argv: list[str] | None = None) -> int:
     from reasonnav.ros.robot import RosRobot
     from reasonnav.speech import SpeechUnavailable
 
-    detector = _detector(args)
     try:
         speech = _local_speech() if args.speech == "local" else None
     except SpeechUnavailable as exc:
         print(f"reasonnav ros: error: --speech local: {exc}", file=sys.stderr, flush=True)
         return 2
     try:
+        overrides: dict[str, Any] = {"speech_mode": args.speech} if args.speech else {}
+        if args.input_timeout is not None:
+            overrides["input_timeout"] = float(args.input_timeout)
         robot = RosRobot(use_sim_time=True if args.use_sim_time else None, ros_args=ros_args, speech=speech,
-                         parameters={"speech_mode": args.speech} if args.speech else None)
+                         parameters=overrides or None)
     except BaseException as exc:
         if speech is not None:
             speech.close()
@@ -194,6 +297,18 @@ def main_ros(argv: list[str] | None = None) -> int:
     def _stop(signum: int, _frame: Any) -> None:
         stop["flag"] = True  # the tree stops at the next tick: goal cancelled, log flushed
 
+    try:
+        detector = _detector(args, robot.p)  # after the node: -p detector:=owl -p owl_model:=DIR count too
+    except Exception as exc:  # noqa: BLE001 - user errors get one line
+        from reasonnav.errors import is_user_error, user_message
+
+        robot.shutdown()
+        if speech is not None:
+            speech.close()
+        if not is_user_error(exc):
+            raise
+        print(f"reasonnav ros: error: {user_message(exc)}", file=sys.stderr, flush=True)
+        return 2
     old = {s: signal.signal(s, _stop) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
         wall0 = time.monotonic()

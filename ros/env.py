@@ -43,10 +43,15 @@ def isolate_ros_graph(domain_id: int | None = None) -> int:
 
     Returns:
         The domain id now in ``os.environ["ROS_DOMAIN_ID"]`` (subprocesses inherit it).
+
+    Raises:
+        DomainIdError: a domain id outside 0..232 (a ValueError).
     """
+    from reasonnav.errors import DomainIdError
+
     dom = private_domain_id() if domain_id is None else int(domain_id)
     if not 0 <= dom <= 232:
-        raise ValueError(f"ROS_DOMAIN_ID must be in 0..232, got {dom}")
+        raise DomainIdError(f"ROS_DOMAIN_ID must be in 0..232, got {dom}")
     os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     os.environ["ROS_DOMAIN_ID"] = str(dom)
     os.environ.setdefault("FASTDDS_BUILTIN_TRANSPORTS", "LARGE_DATA")

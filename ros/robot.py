@@ -127,7 +127,15 @@ PARAMETERS: dict[str, tuple[Any, str]] = {
     "landmarks_topic": ("/reasonnav/landmarks", "visualization_msgs/MarkerArray of the memory bank"),
     "map_image_topic": ("/reasonnav/map_image", "sensor_msgs/Image: the decision map shown to the VLM"),
     "status_topic": ("/reasonnav/tree_status", "std_msgs/String: behaviour-tree status"),
+    # the agent
+    "input_timeout": (5.0, "wall seconds without /odom, /scan or the rgb stream after they first arrived before the "
+                           "agent ends the episode 'robot not responding: <topics>'; 0: never"),
+    "detector": ("", "object detector: sim, hog or owl; empty: the --detector flag of `reasonnav ros`"),
+    "owl_model": ("", "with detector owl: local OWL-ViT/OWLv2 checkpoint folder; empty: the --owl-model flag"),
 }
+
+#: Inputs the agent cannot go on without: the input watchdog (:meth:`RosRobot.silent_inputs`) watches them.
+WATCHED_INPUTS = ("odom_topic", "scan_topic", "rgb_topic")
 
 
 class RosTopicTimeout(TimeoutError):
@@ -259,6 +267,7 @@ class RosRobot:
         self._lock = threading.Lock()
         self._latest: dict[str, Any] = {}
         self._received: dict[str, float] = {}
+        self._received_wall: dict[str, float] = {}  # time.monotonic() of the last message, per parameter key
         self._odom_hist: deque[tuple[float, Pose2D]] = deque(maxlen=600)
         self._map_pose: tuple[float, Pose2D] | None = None
         self._streams: dict[str, dict[str, deque[tuple[float, Any]]]] = {
@@ -306,6 +315,10 @@ class RosRobot:
         for name in ("capture_timeout", "stall_time", "nav_timeout", "rotate_max_speed", "rotate_tolerance"):
             if not float(p[name]) > 0:
                 raise ValueError(f"parameter {name} must be > 0, got {p[name]!r}")
+        if not float(p["input_timeout"]) >= 0:
+            raise ValueError(f"parameter input_timeout must be >= 0 s, got {p['input_timeout']!r}")
+        if p["detector"] not in ("", "sim", "hog", "owl"):
+            raise ValueError(f"parameter detector must be 'sim', 'hog' or 'owl', got {p['detector']!r}")
 
     def _make_io(self) -> None:
         from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, Twist
@@ -375,6 +388,25 @@ class RosRobot:
         with self._lock:
             self._latest[key] = msg
             self._received[key] = self.clock()
+            self._received_wall[key] = time.monotonic()
+
+    def silent_inputs(self, timeout: float | None = None, keys: Iterable[str] = WATCHED_INPUTS) -> list[str]:
+        """Topics among ``keys`` (default :data:`WATCHED_INPUTS`) silent for more than ``timeout`` wall seconds.
+
+        Measured on the wall clock, so a dead simulator (whose /clock stopped too) is noticed. Only
+        topics that delivered once count (before that, :meth:`wait_for_topics` is the check).
+
+        Args:
+            timeout: wall seconds; default the ``input_timeout`` parameter (0: never silent).
+            keys: parameter names of the topics to watch.
+        """
+        limit = float(self.p["input_timeout"] if timeout is None else timeout)
+        if limit <= 0:
+            return []
+        now = time.monotonic()
+        with self._lock:
+            return [self._topics[k] for k in keys
+                    if k in self._topics and k in self._received_wall and now - self._received_wall[k] > limit]
 
     def _on_map(self, msg: Any) -> None:
         with self._lock:
