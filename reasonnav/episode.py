@@ -509,6 +509,8 @@ def run_episode(cfg: EpisodeConfig, on_progress: Callable[[str], None] | None = 
               seed=cfg.seed, time_limit=cfg.time_limit, decision_latency=cfg.decision_latency, detector=cfg.detector,
               speech=cfg.speech)
     _watch_backend(backend, log, on_warning)
+    if callable(getattr(backend, "preflight", None)) and backend.preflight() is not None:
+        log.write("error", error=str(backend.stopped))  # a wrong key or no server: the episode ends at once
 
     # Names: the building directory is a landmark the decision node may choose; the lookup is a
     # skill on the episode clock (skills/directory.py), logged and timed like any other.
@@ -545,7 +547,8 @@ def run_episode(cfg: EpisodeConfig, on_progress: Callable[[str], None] | None = 
                         f"skill {skill:9s} landmark {lm or '-'}  decisions {bb.get(keys.DECISIONS)}")
 
     # The guard ends the episode at the limit; the margin only stops a stuck loop.
-    status, failure = agent.run(max_time=cfg.time_limit + 30.0, on_step=on_step)
+    status, failure = agent.run(max_time=cfg.time_limit + 30.0, on_step=on_step,
+                                until=lambda: getattr(backend, "stopped", None) is not None)
     success = agent.succeeded(status)
     if getattr(backend, "stopped", None) is not None:  # refused / unavailable: not a navigation failure
         success, failure = False, str(backend.stopped)

@@ -109,23 +109,48 @@ def test_a_success_resets_the_count():
         assert g.consecutive_failures == 0
 
 
-def test_dead_server_gives_up_fast_after_the_first_failed_call():
+def _dead_url() -> str:
     import socket
 
     sock = socket.socket()
     sock.bind(("127.0.0.1", 0))
     url = f"http://127.0.0.1:{sock.getsockname()[1]}/v1"
     sock.close()
+    return url
+
+
+def test_dead_server_gives_up_fast_after_the_first_failed_call():
     sleeps: list[float] = []
-    backend = OpenAIBackend(base_url=url, model="m", timeout=0.5, max_retries=4, backoff=1.0, sleep=sleeps.append)
+    backend = OpenAIBackend(base_url=_dead_url(), model="m", timeout=0.5, max_retries=4, backoff=1.0,
+                            sleep=sleeps.append)
     g = GuardedBackend(backend, decision_fallback=make_backend("closest"), reading_fallback=make_backend("offline"))
     g.choose_landmark("Room 3027", snapshot(), None)
-    assert sleeps == [1.0, 2.0, 4.0, 8.0]  # the first call retries fully
+    assert sleeps == [0.25, 0.5, 1.0, 2.0]  # nothing listens: short delays, not the 1-2-4-8 s backoff
     g.choose_interaction("Room 3027", "None")
-    assert sleeps[4:] == [1.0]  # later ones once, until the server answers again
+    assert sleeps[4:] == [0.25]  # later calls retry once, until the server answers again
     with pytest.raises(BackendUnavailable):
         g.choose_interaction("Room 3027", "None")
-    assert sum(sleeps) == 17.0  # modelled backoff before the episode ends: well under 30 s
+    assert sum(sleeps) == 4.25
+
+
+def test_preflight_stops_before_the_first_call():
+    sleeps: list[float] = []
+    g = GuardedBackend(OpenAIBackend(base_url=_dead_url(), model="m", sleep=sleeps.append))
+    stop = g.preflight()
+    assert isinstance(stop, BackendUnavailable) and "no server answers at" in str(stop) and "model m" in str(stop)
+    assert sleeps == [0.5, 0.5]
+    with pytest.raises(BackendStopped):
+        g.choose_interaction("Room 3027", "None")
+    with FaultServer(always=401) as srv:
+        g = GuardedBackend(client(srv.url))
+        assert str(g.preflight()).startswith("backend refused: openai: HTTP 401 from ")
+        assert srv.gets == 1 and srv.requests == 0  # GET /models, not a chat call: no tokens
+    with FaultServer() as srv:
+        g = GuardedBackend(client(srv.url))
+        assert g.preflight() is None and g.choose_interaction("Room 3027", "None").kind == 2
+    with FaultServer() as srv:  # a server without the endpoint (404) passes: the chat calls will tell
+        g = GuardedBackend(client(srv.url.replace("/v1", "/other")))
+        assert g.preflight() is None
 
 
 def test_offline_backend_errors_do_not_count_against_the_policy():

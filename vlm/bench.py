@@ -538,6 +538,7 @@ class FaultServer:
     (``Retry-After: 0``), HTTP 500, a stall (no answer for ``stall_s`` seconds, then the connection
     closes), a malformed answer (200, text in no prompt's format) or a broken body (200, not JSON).
     ``always`` forces one status for every request (e.g. 401 with an OpenAI-style error body).
+    ``GET /models`` lists ``bench-model`` (the client's preflight), or gets ``always``.
 
     It keeps its own count of the tokens it reported in ``usage`` (``tokens_in`` / ``tokens_out``;
     a prompt token is 4 characters of the request body, a completion token 4 characters of the
@@ -561,6 +562,7 @@ class FaultServer:
         self.rng = random.Random(seed)
         self.lock = threading.Lock()
         self.requests = 0
+        self.gets = 0  # GET /models (the client's preflight), never faulted
         self.faults: dict[str, int] = {f: 0 for f in FAULTS}
         self.tokens_in = 0
         self.tokens_out = 0
@@ -580,6 +582,18 @@ class FaultServer:
                     self.send_header(k, v)
                 self.end_headers()
                 self.wfile.write(payload)
+
+            def do_GET(self) -> None:  # noqa: N802 - http.server's name
+                with outer.lock:
+                    outer.gets += 1
+                if outer.always is not None:
+                    body = {"error": {"message": "Incorrect API key provided: sk-te***." if outer.always == 401
+                                      else f"status {outer.always}"}}
+                    self._send(outer.always, json.dumps(body).encode())
+                elif self.path.rstrip("/").endswith("/models"):
+                    self._send(200, b'{"object": "list", "data": [{"id": "bench-model", "object": "model"}]}')
+                else:
+                    self._send(404, b'{"error": {"message": "not found"}}')
 
             def do_POST(self) -> None:  # noqa: N802 - http.server's name
                 raw = self.rfile.read(int(self.headers.get("Content-Length") or 0))

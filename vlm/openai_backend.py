@@ -543,6 +543,50 @@ class OpenAIBackend:
             return _Answer(str(content), usage if isinstance(usage, dict) else {}, False)
         raise BackendRefused(self.base_url, self.model, 400, "parameters rejected after every adjustment")
 
+    def preflight(self, attempts: int = 3, delay: float = 0.5) -> None:
+        """Ask the server once before the episode (``GET /models``, no tokens): a wrong key or no server ends it early.
+
+        Raises:
+            BackendRefused: the server answers 401 or 403.
+            BackendError: no server answers at ``base_url`` (connection refused / unreachable,
+                ``attempts`` times ``delay`` seconds apart).
+
+        Any other answer (200, 404 from a server without the endpoint, a timeout from a slow
+        server) passes: the chat calls themselves will tell. Nothing is sent in replay mode.
+        """
+        if self.cache is not None and self.cache.mode == "replay":
+            return
+        headers = dict(self._extra_headers)
+        if self._api_key:
+            headers["Authorization"] = f"Bearer {self._api_key}"
+        last = ""
+        for attempt in range(max(1, attempts)):
+            req = urllib.request.Request(f"{self.base_url}/models", headers=headers, method="GET")
+            try:
+                with urllib.request.urlopen(req, timeout=min(self.timeout, 10.0)) as resp:
+                    resp.read(1 << 16)
+                return
+            except urllib.error.HTTPError as exc:
+                if exc.code in (401, 403):
+                    try:
+                        detail = self._redact(exc.read().decode("utf-8", "replace")[:2000])
+                    except Exception:  # noqa: BLE001 - the body is only for the message
+                        detail = ""
+                    message = " ".join(_error_fields(detail)[0].split())[:300]
+                    raise BackendRefused(self.base_url, self.model, exc.code, message) from None
+                return
+            except TimeoutError:
+                return
+            except urllib.error.URLError as exc:
+                if isinstance(exc.reason, TimeoutError | socket.timeout):
+                    return
+                last = str(exc.reason)
+            except (ConnectionError, HTTPException, OSError) as exc:
+                last = str(exc)
+            if attempt + 1 < attempts:
+                self._sleep(delay)
+        raise BackendError(f"{self.name}: no server answers at {self.base_url} ({last}; {attempts} attempts)")
+
     def _request(self, messages: list[dict[str, Any]], images: dict[str, str], rec: CallRecord) -> _Answer:
         """One logical request: cache lookup, then the HTTP call with bounded retries."""
         key = request_key(self.model, messages)
@@ -574,6 +618,8 @@ class OpenAIBackend:
                 with self._lock:
                     self._totals["retries"] += 1
                 delay = min(self.backoff * (2**attempt), self.max_backoff)
+                if last.startswith("connection error"):  # nothing listens: retry soon, give up soon
+                    delay = min(delay, 0.25 * (2**attempt))
                 retry_after = exc.args[1] if len(exc.args) > 1 else None
                 if retry_after:
                     try:

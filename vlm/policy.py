@@ -134,6 +134,24 @@ class GuardedBackend:
                 fn(**context)
 
     # -- the policy --------------------------------------------------------------------------
+    def preflight(self) -> BackendStopped | None:
+        """Check the primary's server before the episode (its ``preflight()``); the stop, or None.
+
+        A refused check (401 / 403) is ``backend refused``; no server at all is ``backend
+        unavailable``. Either is kept in :attr:`stopped`, so the episode ends at its first tick.
+        """
+        check = getattr(self.primary, "preflight", None)
+        if not callable(check) or self.stopped is not None:
+            return self.stopped
+        try:
+            check()
+        except BackendRefused as exc:
+            self.stopped = BackendStopped("backend refused", f"{self.name}: {exc}")
+        except BackendError as exc:
+            model = getattr(self.primary, "model", "?")
+            self.stopped = BackendUnavailable(f"{_one_line(exc)} (model {model})")
+        return self.stopped
+
     def _call(self, kind: str, fallback: Any, *args: Any, **kwargs: Any) -> Any:
         if self.stopped is not None:
             raise self.stopped
