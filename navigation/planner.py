@@ -651,7 +651,22 @@ def _nearest_cell(mask: np.ndarray, cell: Cell, radius: float) -> Cell | None:
 
 def _nearest_reachable(passable: np.ndarray, start: Cell, goal: Cell, radius: float) -> Cell | None:
     """Nearest passable cell within ``radius`` of ``goal`` in the same 8-connected region as ``start``."""
-    labels, _ = ndimage.label(passable, structure=np.ones((3, 3), dtype=bool))
+    structure = np.ones((3, 3), dtype=bool)
+    nearest = _nearest_cell(passable, goal, radius)
+    if nearest is None:
+        return None
+    # Usually the nearest passable cell is connected to the start within a window around both:
+    # then it is the answer, found without labelling the whole map.
+    h, w = passable.shape
+    d = float(_octile(start[0] - goal[0], start[1] - goal[1]))
+    margin = max(_WINDOW_MIN_MARGIN, int(_WINDOW_MARGIN_FRACTION * d))
+    r0, r1 = max(0, min(start[0], nearest[0]) - margin), min(h, max(start[0], nearest[0]) + margin + 1)
+    c0, c1 = max(0, min(start[1], nearest[1]) - margin), min(w, max(start[1], nearest[1]) + margin + 1)
+    local, _ = ndimage.label(passable[r0:r1, c0:c1], structure=structure)
+    lab = local[start[0] - r0, start[1] - c0]
+    if lab and lab == local[nearest[0] - r0, nearest[1] - c0]:
+        return nearest
+    labels, _ = ndimage.label(passable, structure=structure)
     lab = labels[start]
     if lab == 0:
         return None
