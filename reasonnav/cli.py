@@ -222,7 +222,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
         print(f"live view: open Foxglove, Open connection -> Foxglove WebSocket -> ws://127.0.0.1:{args.view_port}",
               flush=True)
     res = run_episode(cfg, on_progress=None if args.quiet else _progress, on_warning=_warning)
-    verdict = "SUCCESS" if res.success else f"FAILURE ({res.failure_reason})"
+    from reasonnav.errors import redact
+
+    verdict = "SUCCESS" if res.success else f"FAILURE ({redact(str(res.failure_reason))})"  # no credentials
     print(
         f"{verdict}: duration {res.duration:.1f} s, distance {res.distance:.1f} m, {res.decisions} decisions, "
         f"{res.vlm_calls} backend calls, wall {res.wall_time:.1f} s (sim/wall {res.sim_wall_ratio:.1f}x)"
