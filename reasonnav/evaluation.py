@@ -723,8 +723,10 @@ class ResumeReport:
 def _load_result(path: Path, current: dict[str, str], report: ResumeReport, key: str) -> EpisodeRecord | None:
     """A stored result if it is readable and its fingerprint matches; else None (and why, in ``report``)."""
     try:
-        rec = EpisodeRecord(**json.loads(path.read_text(encoding="utf-8")))
-    except (OSError, UnicodeDecodeError, ValueError, TypeError):
+        data = json.loads(path.read_text(encoding="utf-8"))
+        known = set(EpisodeRecord.__dataclass_fields__)
+        rec = EpisodeRecord(**{k: v for k, v in data.items() if k in known})  # newer fields: ignored
+    except (OSError, UnicodeDecodeError, ValueError, TypeError, AttributeError):
         aside = path.with_name(f"result.json.corrupt-{time.strftime('%Y%m%d-%H%M%S')}-{os.getpid()}")
         os.replace(path, aside)
         report.corrupt.append(str(aside))
