@@ -306,17 +306,16 @@ def _search(
         whole = (r0, r1, c0, c1) == (0, h, 0, w)
         _STATS["searches"] += 1
         _STATS["whole_grid"] += whole
-        half = _half_window(costs, (r0, r1, c0, c1), allow_unknown, unknown_cost)
-        cols = c1 - c0 + 2
-        s_flat = (start[0] - r0 + 1) * cols + start[1] - c0 + 1
-        g_flat = (goal[0] - r0 + 1) * cols + goal[1] - c0 + 1
-        n = half.size
+        weights = _window_weights(costs, (r0, r1, c0, c1), allow_unknown, unknown_cost)
+        wh, ww = weights.shape
+        n = wh * ww
         # Fixed-point priorities: any f is below w_max * sqrt2 * cells + the largest heuristic.
-        f_bound = (w_max * _SQRT2 * n + w_min * _SQRT2 * (half.shape[0] + cols)) * 1.01 + 1.0
+        f_bound = (w_max * _SQRT2 * n + w_min * _SQRT2 * (wh + ww)) * 1.01 + 1.0
         scale = float(2**_KEY_BITS - 1) / f_bound
         cap = max(1 << 16, n // 4)
+        s_local, g_local = (start[0] - r0) * ww + start[1] - c0, (goal[0] - r0) * ww + goal[1] - c0
         while True:
-            status, cost, cells = _astar(half, s_flat, g_flat, w_min, scale, cap)
+            status, cost, cells = _astar(weights, s_local, g_local, w_min, scale, cap)
             if status != 2:
                 break
             cap *= 4  # the heap outgrew its buffer: rare, rerun with room to spare
@@ -360,25 +359,25 @@ def _exit_bound(start: Cell, goal: Cell, box: tuple[int, int, int, int], shape: 
 
 @njit(cache=True, nogil=True)
 def _astar(
-    half: np.ndarray, s: int, t: int, w_min: float, scale: float, cap: int
+    weights: np.ndarray, s: int, t: int, w_min: float, scale: float, cap: int
 ) -> tuple[int, float, np.ndarray]:  # pragma: no cover - jit
-    """A* from ``s`` to ``t`` over padded half weights; ``s``, ``t`` are flat indices into ``half``.
+    """A* from ``s`` to ``t`` (flat indices) over a 2D array of cell weights (``inf`` impassable).
 
     Priority: potential (cost from the start) + ``w_min`` * octile distance to the goal, an
     admissible and consistent bound for steps costing length times mean weight >= w_min. A 4-ary
     heap holds uint64 keys (the priority in 44-bit fixed point, then the Chebyshev distance to the
     goal in cells, so equal priorities pop the node nearest the goal first: no flooding of plateaus
     of equal cost) beside int32 cells. A cell is expanded when its newest entry pops; older entries
-    of it (pushed before it was reached more cheaply) are stale and skipped. No predecessor array:
-    the path walks back from the goal through neighbours whose potential plus the step equals the
-    cell's own, bit for bit, as it was computed.
+    of it (pushed before it was reached more cheaply) are stale and skipped. Cells outside the
+    array are skipped by a bounds check (no padded copy). No predecessor array: the path walks back
+    from the goal through neighbours whose potential plus the step equals the cell's own, bit for
+    bit, as it was computed.
 
     Returns:
         (status, cost, path): status 1 found, 0 no path, 2 the heap needs more than ``cap``
-        entries; path an Nx2 int64 array of unpadded (row, col) from start to goal.
+        entries; path an Nx2 int64 array of (row, col) from start to goal.
     """
-    rows, cols = half.shape
-    flat = half.ravel()
+    rows, cols = weights.shape
     n = rows * cols
     t_row = t // cols
     t_col = t - t_row * cols
@@ -434,49 +433,44 @@ def _astar(
         if u == t:
             found = True
             break
-        wu = np.float64(flat[u])
+        wu = 0.5 * np.float64(weights[u_row, u_col])
         for k in range(8):
             if k == 0:
-                v = u - cols - 1
                 rr = u_row - 1
                 cc = u_col - 1
                 ln = diag
             elif k == 1:
-                v = u - cols
                 rr = u_row - 1
                 cc = u_col
                 ln = 1.0
             elif k == 2:
-                v = u - cols + 1
                 rr = u_row - 1
                 cc = u_col + 1
                 ln = diag
             elif k == 3:
-                v = u - 1
                 rr = u_row
                 cc = u_col - 1
                 ln = 1.0
             elif k == 4:
-                v = u + 1
                 rr = u_row
                 cc = u_col + 1
                 ln = 1.0
             elif k == 5:
-                v = u + cols - 1
                 rr = u_row + 1
                 cc = u_col - 1
                 ln = diag
             elif k == 6:
-                v = u + cols
                 rr = u_row + 1
                 cc = u_col
                 ln = 1.0
             else:
-                v = u + cols + 1
                 rr = u_row + 1
                 cc = u_col + 1
                 ln = diag
-            pv = pu + ln * (wu + np.float64(flat[v]))  # inf on impassable cells and the border
+            if rr < 0 or rr >= rows or cc < 0 or cc >= cols:
+                continue
+            v = rr * cols + cc
+            pv = pu + ln * (wu + 0.5 * np.float64(weights[rr, cc]))  # inf on impassable cells
             if pv < pot[v]:
                 pot[v] = pv
                 closed[v] = 0  # reopened if it was expanded (only through quantised priorities)
@@ -504,23 +498,30 @@ def _astar(
     if not found:
         return 0, math.inf, np.empty((0, 2), dtype=np.int64)
     # Walk back from the goal: a parent is a neighbour whose potential plus the step is exactly ours.
-    offs = np.array([-cols - 1, -cols, -cols + 1, -1, 1, cols - 1, cols, cols + 1], dtype=np.int64)
+    d_rows = np.array([-1, -1, -1, 0, 0, 1, 1, 1], dtype=np.int64)
+    d_cols = np.array([-1, 0, 1, -1, 1, -1, 0, 1], dtype=np.int64)
     lens = np.array([diag, 1.0, diag, 1.0, 1.0, diag, 1.0, diag])
-    buf = np.empty(n if n < 1 << 22 else 1 << 22, dtype=np.int64)
-    count = 0
-    node = t
+    buf = np.empty(min(n, 1 << 20), dtype=np.int64)
     buf[0] = t
     count = 1
+    node = t
     while node != s:
+        r = node // cols
+        c = node - r * cols
+        pn = pot[node]
+        wn = 0.5 * np.float64(weights[r, c])
         best = -1
         bestp = np.inf
-        pn = pot[node]
-        wn_ = np.float64(flat[node])
         for k in range(8):
-            v = node + offs[k]
+            rr = r + d_rows[k]
+            cc = c + d_cols[k]
+            if rr < 0 or rr >= rows or cc < 0 or cc >= cols:
+                continue
+            v = rr * cols + cc
             pv = pot[v]
             if pv < pn:
-                if pv + lens[k] * (np.float64(flat[v]) + wn_) == pn:
+                # The parent computed pn as pot[parent] + len * (w_parent + w_child), in that order.
+                if pv + lens[k] * (0.5 * np.float64(weights[rr, cc]) + wn) == pn:
                     best = v
                     break
                 if pv < bestp:
@@ -537,34 +538,9 @@ def _astar(
     for i in range(count):
         node = buf[count - 1 - i]
         r = node // cols
-        path[i, 0] = r - 1
-        path[i, 1] = node - r * cols - 1
+        path[i, 0] = r
+        path[i, 1] = node - r * cols
     return 1, pot[t], path
-
-
-@njit(cache=True, nogil=True)
-def _pad_lut(costs: np.ndarray, lut: np.ndarray, r0: int, r1: int, c0: int, c1: int) -> np.ndarray:  # pragma: no cover
-    """Half weights ``0.5 * lut[cost]`` (float32) of rows r0:r1, cols c0:c1 in an impassable border."""
-    h, w = r1 - r0, c1 - c0
-    half = np.full((h + 2, w + 2), np.inf, dtype=np.float32)
-    hl = (np.float32(0.5) * lut).astype(np.float32)
-    for r in range(h):
-        for c in range(w):
-            half[r + 1, c + 1] = hl[costs[r0 + r, c0 + c]]
-    return half
-
-
-@njit(cache=True, nogil=True)
-def _pad_float(weights: np.ndarray, r0: int, r1: int, c0: int, c1: int) -> np.ndarray:  # pragma: no cover - jit
-    """Half weights of float weights (same dtype, non-finite -> impassable) in an impassable border."""
-    h, w = r1 - r0, c1 - c0
-    half = np.full((h + 2, w + 2), np.inf, dtype=weights.dtype)
-    for r in range(h):
-        for c in range(w):
-            x = weights[r0 + r, c0 + c]
-            if np.isfinite(x):
-                half[r + 1, c + 1] = x * 0.5
-    return half
 
 
 @njit(cache=True, nogil=True)
@@ -584,6 +560,8 @@ def _float_range(weights: np.ndarray) -> tuple[float, float, bool]:  # pragma: n
                     w_max = np.float64(x)
             elif np.isnan(x):
                 has_nan = True
+            elif x < 0:
+                w_min = -np.inf  # -inf: reported as a non-positive weight
     return w_min, w_max, has_nan
 
 
@@ -600,23 +578,23 @@ def _weight_range(costs: np.ndarray, allow_unknown: bool, unknown_cost: float) -
     if np.issubdtype(costs.dtype, np.floating):
         arr = costs if costs.dtype in (np.float32, np.float64) else costs.astype(np.float64)
         w_min, w_max, has_nan = _float_range(arr)
-        if math.isfinite(w_min) and w_min <= 0:
-            raise PlannerError(f"float weights must be positive (inf for impassable), min is {w_min}")
         if has_nan:
             raise PlannerError("float weights contain NaN")
+        if w_min <= 0:
+            raise PlannerError(f"float weights must be positive (inf for impassable), min is {w_min}")
         return (w_min, w_max) if math.isfinite(w_min) else (1.0, 1.0)
     raise PlannerError(f"costs must be a uint8 costmap or float weights, got {costs.dtype}")
 
 
-def _half_window(
+def _window_weights(
     costs: np.ndarray, box: tuple[int, int, int, int], allow_unknown: bool, unknown_cost: float
 ) -> np.ndarray:
-    """Padded half weights of the window ``box`` = (r0, r1, c0, c1) of a validated costmap."""
+    """Cell weights of the window ``box`` = (r0, r1, c0, c1) of a validated costmap (a view for floats)."""
     r0, r1, c0, c1 = box
     if costs.dtype == np.uint8:
-        return _pad_lut(costs, _weight_lut(allow_unknown, unknown_cost), r0, r1, c0, c1)
+        return _weight_lut(allow_unknown, unknown_cost)[costs[r0:r1, c0:c1]]
     arr = costs if costs.dtype in (np.float32, np.float64) else costs.astype(np.float64)
-    return _pad_float(arr, r0, r1, c0, c1)
+    return arr[r0:r1, c0:c1]
 
 
 def _weight_lut(allow_unknown: bool, unknown_cost: float) -> np.ndarray:
