@@ -21,7 +21,8 @@ def _suite(tmp_path: Path, tasks: list[dict[str, object]]) -> Path:
     return path
 
 
-@pytest.mark.parametrize("name", [s for s in list_suites() if s not in ("generated", "styles")])
+@pytest.mark.parametrize("name", [pytest.param(s, marks=pytest.mark.slow) if s == "styles" else s
+                                  for s in list_suites()])
 def test_shipped_suites_validate(name: str) -> None:
     problems = check_suite(load_suite(name))
     assert [f.line() for f in problems if f.severity == "error"] == []
