@@ -126,7 +126,13 @@ def _inflate_incremental(
     key = (float(robot_radius), float(inflation_radius), float(cost_scaling), float(unknown_cost), grid.resolution)
     with _CACHE_LOCK:
         entry = _CACHE.setdefault(history, {}).get(key)
-    events = None if entry is None else history.since(entry.revision, grid.revision)
+    if entry is None:
+        # Revision 0 is an all-unknown grid, whose costmap is all unknown_cost: start from there
+        # when the history still reaches back to it (a map inflated early in its life).
+        base = np.full(history.initial_shape, unknown_cost, dtype=np.uint8)
+        base.flags.writeable = False
+        entry = _Inflated(0, base)
+    events = history.since(entry.revision, grid.revision)
     if entry is not None and events == []:
         _STATS["reused"] += 1
         return entry.costs

@@ -69,14 +69,18 @@ class MapHistory:
     Each revision is one event: ``("box", (r0, r1, c0, c1))``, cells whose published value may have
     changed, or ``("shift", (dr, dc, rows, cols))``, the grid grew to ``rows`` x ``cols`` with the old
     cells moved by ``(dr, dc)``. Only the last ``limit`` events are kept; older revisions cannot be
-    replayed (consumers then recompute everything).
+    replayed (consumers then recompute everything). Revision 0 is a grid of ``shape`` with every
+    cell unknown.
 
     Args:
         limit: events kept.
+        shape: the grid's shape at revision 0.
     """
 
-    def __init__(self, limit: int = 4096) -> None:
+    def __init__(self, limit: int = 4096, shape: tuple[int, int] = (0, 0)) -> None:
         self.revision = 0
+        #: Grid shape at revision 0, when every cell is unknown: consumers may start from there.
+        self.initial_shape = shape
         self._events: deque[tuple[int, str, tuple[int, int, int, int]]] = deque(maxlen=limit)
         self._lock = threading.Lock()
 
@@ -417,7 +421,7 @@ class OccupancyMapper:
         self._logodds = np.zeros(shape, dtype=np.float32)
         # The published values, kept up to date scan by scan: -1 never observed, else 0..100.
         self._data = np.full(shape, -1, dtype=np.int8)
-        self._history = MapHistory()
+        self._history = MapHistory(shape=shape)
         self._published = False  # whether a grid handed out shares self._data
         # Double buffering: the buffer published before, and the revision it holds; reused (brought
         # up to date box by box) once nobody holds it, so publishing never copies the whole map.

@@ -189,6 +189,17 @@ def _extract_incremental(
     with _STATE_LOCK:
         entries = _STATE.setdefault(history, {})
         state = entries.get(key)
+    if state is None and history.since(0, grid.revision) is not None:
+        # Revision 0 is an all-unknown grid: nothing navigable, everything touches unknown space.
+        rows, cols = history.initial_shape
+        state = _State(
+            0,
+            np.zeros((rows + 2, cols + 2), np.uint8),
+            np.ones((rows + 2, cols + 2), np.uint8),
+            np.zeros((rows + 4, cols + 4), np.uint8),
+        )
+        with _STATE_LOCK:
+            entries[key] = state
     if state is None or state.revision > grid.revision:
         # First call for this map, or an older grid than the kept masks: whole map, state kept.
         data = np.pad(grid.data, 1, constant_values=-1)

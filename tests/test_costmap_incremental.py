@@ -41,8 +41,9 @@ def test_incremental_inflation_is_bit_identical_to_whole_map(
         checked += 1
     after = inflation_stats()
     assert checked > 90
-    assert after["full"] - before["full"] == 1, "only the first grid should be inflated whole"
-    assert after["incremental"] - before["incremental"] == checked - 1
+    # Even the first grid is built from revision 0 (all unknown) and the boxes changed since.
+    assert after["full"] - before["full"] == 0, "no grid should be inflated whole"
+    assert after["incremental"] - before["incremental"] == checked
     assert after["reused"] - before["reused"] >= checked
 
 

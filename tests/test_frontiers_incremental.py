@@ -93,8 +93,8 @@ def test_incremental_frontiers_match_whole_map_on_a_recorded_run() -> None:
         nonempty += bool(want)
     after = frontier_stats()
     assert checked > 90 and nonempty > 50
-    assert after["full"] - before["full"] == 1
-    assert after["incremental"] - before["incremental"] == checked - 1
+    assert after["full"] - before["full"] == 0  # even the first grid starts from revision 0
+    assert after["incremental"] - before["incremental"] == checked
     assert after["reused"] > before["reused"]
 
 
