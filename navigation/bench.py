@@ -127,12 +127,12 @@ def bench_frontiers(size: int = 1000, seed: int = 1) -> dict[str, float]:
     free = np.argwhere(g.free_mask() & (cv2.distanceTransform((data < 65).astype(np.uint8), cv2.DIST_L2, 5) > 10))
     robot = free[len(free) // 2]
     x, y = g.cell_to_world(int(robot[0]), int(robot[1]))
-    t, fr = _timed(lambda: extract_frontiers(g, (x, y)), repeat=5)
+    t, fr = _timed(lambda: extract_frontiers(g, (x, y)), repeat=5)  # a plain grid: the whole-map path
     return {"frontier_ms": 1e3 * t, "frontier_count": float(len(fr))}
 
 
 def bench_mapping(n_scans: int = 50, seed: int = 2) -> dict[str, float]:
-    """Per-scan integrate time for 360-ray scans (mixed returns and no-returns, 12 m range)."""
+    """Per-scan integrate CPU time for 360-ray scans (mixed returns and no-returns, 12 m range)."""
     rng = np.random.default_rng(seed)
     mapper = OccupancyMapper(MappingConfig())
     scans = []
@@ -142,10 +142,10 @@ def bench_mapping(n_scans: int = 50, seed: int = 2) -> dict[str, float]:
         pose = Pose2D(0.1 * i, 0.05 * i, 0.1 * i)
         scans.append(LaserScan(-math.pi, 2 * math.pi / 360, r, 12.0, pose, 0.1 * i))
     mapper.integrate(scans[0])
-    t0 = time.perf_counter()
+    t0 = time.thread_time()
     for s in scans:
         mapper.integrate(s)
-    return {"mapping_ms_per_scan": 1e3 * (time.perf_counter() - t0) / n_scans}
+    return {"mapping_ms_per_scan": 1e3 * (time.thread_time() - t0) / n_scans}
 
 
 def record_scans(world: Any, seconds: float, seed: int = 0) -> list[LaserScan]:
