@@ -100,6 +100,8 @@ class Task:
         start: ``{floor, x, y, yaw}`` (yaw in degrees), or None for the plan's start.
         time_limit: simulated seconds.
         seed: episode seed.
+        realism: ``easy`` or ``paper`` (:mod:`reasonnav.realism`); a task's own ``realism:`` wins over
+            the suite's top-level ``realism:``.
     """
 
     id: str
@@ -108,6 +110,7 @@ class Task:
     start: dict[str, float] | None = None
     time_limit: float = 900.0
     seed: int = 0
+    realism: str = "easy"
 
 
 @dataclass
@@ -152,7 +155,7 @@ def load_suite(source: str | Path) -> Suite:
         raise SuiteError(f"{path}: a suite needs 'name' and a non-empty 'tasks' list")
     if len(data["tasks"]) > MAX_TASKS:
         raise SuiteError(f"{path}: {len(data['tasks'])} tasks, more than the limit of {MAX_TASKS}")
-    unknown_top = set(data) - {"name", "description", "tasks"}
+    unknown_top = set(data) - {"name", "description", "tasks", "realism"}
     if unknown_top:
         raise SuiteError(f"{path}: unknown top-level key(s) {brief(sorted(map(str, unknown_top)))}")
     tasks, seen = [], set()
@@ -160,7 +163,7 @@ def load_suite(source: str | Path) -> Suite:
         where = f"{path}: tasks[{i}]"
         if not isinstance(t, dict):
             raise SuiteError(f"{where} must be a mapping")
-        unknown = set(t) - {"id", "world", "goal", "start", "time_limit", "seed"}
+        unknown = set(t) - {"id", "world", "goal", "start", "time_limit", "seed", "realism"}
         if unknown:
             raise SuiteError(f"{where}: unknown key(s) {brief(sorted(map(str, unknown)))}")
         for key in ("id", "world", "goal"):
@@ -182,9 +185,20 @@ def load_suite(source: str | Path) -> Suite:
                 start=_suite_start(t.get("start"), where),
                 time_limit=_suite_number(t.get("time_limit", 900.0), f"{where}: time_limit", 0.0, 86400.0),
                 seed=int(_suite_number(t.get("seed", 0), f"{where}: seed", -(2**31), 2**31, integer=True)),
+                realism=_suite_realism(t.get("realism", data.get("realism", "easy")), where),
             )
         )
     return Suite(name=str(data.get("name", path.stem)), tasks=tasks, base_dir=path.parent)
+
+
+def _suite_realism(value: Any, where: str) -> str:
+    """A suite's or task's ``realism:`` (``easy`` or ``paper``)."""
+    from reasonnav.errors import brief
+    from reasonnav.realism import REALISMS
+
+    if not isinstance(value, str) or value not in REALISMS:
+        raise SuiteError(f"{where}: realism must be one of {', '.join(REALISMS)}, got {brief(value)}")
+    return value
 
 
 def _suite_number(value: Any, where: str, lo: float, hi: float, integer: bool = False) -> float:
@@ -322,6 +336,12 @@ class EpisodeRecord:
     fallbacks: int = 0
     decision_sources: dict[str, int] = field(default_factory=dict)
     backend_error: str = ""
+    realism: str = "easy"
+    # Simulator speed (getrusage CPU of the episode) and exact camera-frame re-use, never hidden.
+    cpu_time: float = 0.0
+    sim_cpu: float = 0.0
+    frames_rendered: int = 0
+    frames_reused: int = 0
 
 
 def _backend_for(ablation: str, backend: str) -> str:
@@ -380,6 +400,8 @@ def episode_fingerprint(task: Task, ablation: str, backend: str, world: str,
     ``code`` (:func:`code_version`).
     """
     spec = {"goal": task.goal, "start": task.start, "time_limit": float(task.time_limit), "seed": int(task.seed)}
+    if task.realism != "easy":  # easy results stored before the field existed stay current
+        spec["realism"] = task.realism
     eff = _backend_for(ablation, backend)
     settings: dict[str, Any] = {"backend": eff, "decision_latency": decision_latency}
     if eff == "openai":
@@ -447,6 +469,7 @@ def run_one(task: Task, ablation: str, backend: str, out_dir: Path, suite_name: 
         out_dir=attempt_dir,
         progress=False,
         record="failures",  # a ROS 2 bag of every failed episode (reasonnav.record)
+        realism=task.realism,
     )
     if task.start:
         from reasonnav.sim.floorplan import Start
@@ -476,8 +499,13 @@ def run_one(task: Task, ablation: str, backend: str, out_dir: Path, suite_name: 
         latency_model="measured" if backend == "openai" and ablation not in ("closest", "random") else "modelled",
         log_path=str(res.log_path),
         fingerprint=fingerprint,
+        realism=task.realism,
         attempt=int(attempt_dir.name.split("-", 1)[1]),
         **_backend_fields(getattr(res, "backend_stats", {}) or {}),
+        cpu_time=float(getattr(res, "cpu_time", 0.0) or 0.0),
+        sim_cpu=float(getattr(res, "sim_cpu_ratio", 0.0) or 0.0),
+        frames_rendered=int((getattr(res, "render_stats", {}) or {}).get("rendered", 0)),
+        frames_reused=int((getattr(res, "render_stats", {}) or {}).get("reused", 0)),
     )
     atomic_write(ep_dir / "result.json", json.dumps(asdict(rec), indent=1))
     error = ep_dir / "error.txt"
@@ -1021,6 +1049,11 @@ def summarise(records: list[EpisodeRecord]) -> list[dict[str, Any]]:
                 "latency": ",".join(sorted({r.latency_model for r in rs})),
                 "pose_error_m": sum(pose_errs) / len(pose_errs) if pose_errs else "-",
                 "map_iou": sum(ious) / len(ious) if ious else "-",
+                "sim_cpu": (sum(r.duration for r in rs if r.cpu_time) / sum(r.cpu_time for r in rs)
+                            if any(r.cpu_time for r in rs) else "-"),
+                "frames_reused_pct": (100.0 * sum(r.frames_reused for r in rs)
+                                      / max(sum(r.frames_rendered + r.frames_reused for r in rs), 1)
+                                      if any(r.frames_rendered for r in rs) else "-"),
             }
         )
     return rows
@@ -1069,6 +1102,8 @@ MAIN_COLUMNS = [
     ("latency", "Latency", ""),
     ("pose_error_m", "Max pose error (m)", ".2f"),
     ("map_iou", "Map IoU", ".2f"),
+    ("sim_cpu", "Sim s / CPU s", ".2f"),
+    ("frames_reused_pct", "Frames re-used (%)", ".1f"),
 ]
 FAILURE_COLUMNS = [("cause", "Failure Cause", ""), ("count", "Count", "d"), ("percentage", "Percentage", ".2f")]
 
@@ -1186,6 +1221,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", help="results folder (default: runs/bench/<suite>-<backend>)")
     p.add_argument("--decision-latency", type=float, help="modelled seconds per backend call (default: episode's)")
     p.add_argument("--tasks", help="comma-separated task ids to run (default: all)")
+    p.add_argument("--realism", choices=["easy", "paper"], help="run every task in this realism preset (default: "
+                   "each task's own realism: field, else easy; see docs/benchmark.md)")
     p.add_argument("--no-plots", action="store_true", help="skip matplotlib plots")
     args = p.parse_args(argv)
     from reasonnav.errors import ArgumentError, TaskIdError, brief
@@ -1201,6 +1238,9 @@ def main(argv: list[str] | None = None) -> int:
             raise TaskIdError(f"--tasks: {brief(unknown or args.tasks)} not in suite {suite.name!r} "
                               f"(its tasks: {brief(sorted(known))})")
         suite.tasks = [t for t in suite.tasks if t.id in set(wanted)]
+    if args.realism:
+        for t in suite.tasks:
+            t.realism = args.realism
     out = Path(args.out or f"runs/bench/{suite.name}-{args.backend}")
     if out.exists() and not out.is_dir():
         from reasonnav.errors import OutputPathError
