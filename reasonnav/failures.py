@@ -231,12 +231,15 @@ class _MapCheck:
         la = self._label(self.robot_labels, a)
         return la > 0 and la == self._label(self.robot_labels, b)
 
-    def iou(self) -> float | None:
-        known = self.grid.data >= 0
-        pred = known & (self.grid.data < self.grid.FREE_THRESHOLD)
-        true = known & self.truth
-        union = int((pred | true).sum())
-        return float((pred & true).sum()) / union if union else None
+
+
+def map_iou(grid: OccupancyGrid, truth: np.ndarray) -> float | None:
+    """Free-space IoU of the robot's map against the true free space, over the cells it observed."""
+    known = grid.data >= 0
+    pred = known & (grid.data < grid.FREE_THRESHOLD)
+    true = known & truth
+    union = int((pred | true).sum())
+    return float((pred & true).sum()) / union if union else None
 
 
 # ----------------------------------------------------------------------------------------------
@@ -473,7 +476,7 @@ def episode_metrics(log_path: Path, plan: FloorPlan) -> Metrics:
         end = next((r for r in records if r.get("kind") == "episode_end"), {})
         level = int(end.get("floor", plan.start.floor))
         if any(f.level == level for f in plan.floors):
-            iou = _MapCheck(plan, level, grid).iou()
+            iou = map_iou(grid, _truth_on_grid(plan, level, grid))
     return Metrics(max(errs) if errs else None, errs[-1] if errs else None, iou)
 
 
