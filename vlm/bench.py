@@ -675,9 +675,9 @@ def _cooperative_answer(prompt: str) -> str:
     import re
 
     if "Choose the next landmark" in prompt:
-        body = prompt.rsplit("JSON:", 1)[-1]
-        try:
-            entries = json.loads(body)
+        body = prompt.rsplit("JSON:", 1)[-1].lstrip()
+        try:  # the JSON ends the first user message; a re-ask's text may follow it
+            entries = json.JSONDecoder().raw_decode(body)[0]
             free = [k for k, v in entries.items() if not str(v.get("name", "")).startswith("Visited")]
         except (ValueError, AttributeError):
             free = re.findall(r"\[(\d+)\]", prompt)[:1] or ["0"]
