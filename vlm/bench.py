@@ -192,7 +192,12 @@ def _pct(values: list[float], q: float) -> float:
 
 
 def bench_decisions(n_landmarks: int = 100, trials: int = 60, seed: int = 0) -> dict[str, float]:
-    """Reasoner latency in milliseconds (median / p95) without and with a grid."""
+    """Reasoner decision time in CPU milliseconds (median / p95) without and with a grid.
+
+    Timed as an episode's decision runs: ``set_context`` (the robot's map and pose: path
+    distances) and ``choose``. CPU time of the calling thread (``time.thread_time``), so the figure
+    does not depend on how busy the machine is.
+    """
     from reasonnav.vlm.reasoner import SymbolicReasoner
 
     out: dict[str, float] = {}
@@ -201,10 +206,10 @@ def bench_decisions(n_landmarks: int = 100, trials: int = 60, seed: int = 0) -> 
         for t in range(trials):
             snap, grid = random_bank(n_landmarks, seed=seed + t)
             reasoner = SymbolicReasoner()
-            reasoner.set_context(grid=grid if use_grid else None)
-            t0 = time.perf_counter()
+            t0 = time.thread_time()
+            reasoner.set_context(grid=grid if use_grid else None, robot=snap.robot)
             decision = reasoner.choose("Room 3027", snap)
-            lat.append((time.perf_counter() - t0) * 1000.0)
+            lat.append((time.thread_time() - t0) * 1000.0)
             assert not snap.landmarks[decision.index].visited
         tag = "grid" if use_grid else "euclid"
         out[f"decision_{tag}_median_ms"] = statistics.median(lat)
@@ -376,7 +381,7 @@ def run_vlm_bench(out: TextIO = sys.stdout, world_name: str = "hospital") -> dic
     res = bench_reading(world_name, out=out)
     res.update(bench_decisions())
     print(
-        "Offline decision latency on a 100-landmark bank: "
+        "Offline decision time (CPU, set_context + choose) on a 100-landmark bank: "
         f"median {res['decision_grid_median_ms']:.2f} ms (p95 {res['decision_grid_p95_ms']:.2f}) with path "
         "distances on a 40 m grid (as in episodes); "
         f"median {res['decision_euclid_median_ms']:.2f} ms (p95 {res['decision_euclid_p95_ms']:.2f}) straight-line",

@@ -53,6 +53,8 @@ _ROW_RE = re.compile(
     re.I,
 )
 _LABEL_RE = re.compile(rf"^{_ROOM}$")
+# The room number or range a row starts with (followed by a space or the end).
+_LEAD_RE = re.compile(rf"^(?:rooms?\s*)?{_ROOM}(?:\s*(?:[-\u2013]|to|through|thru)\s*{_ROOM})?(?=\s|$)", re.I)
 
 
 def clean(text: Any, cap: int) -> str:
@@ -115,6 +117,23 @@ def is_row(text: Any) -> bool:
     return bool(_ROW_RE.match(clean(text, ROW_CAP)))
 
 
+def row_for_reasoner(text: Any) -> str | None:
+    """A sign row as the offline reasoner may see it, or None (ignored).
+
+    A row that :func:`is_row` accepts is kept whole; a row that starts with a room number or range
+    but goes on with anything else (digits, brackets, colons: an OCR misread such as
+    "3025-3041 Exam, Supev1", or an instruction) is cut to that number / range; any other row is
+    ignored.
+    """
+    row = clean(text, ROW_CAP)
+    if not row:
+        return None
+    if _ROW_RE.match(row):
+        return row
+    m = _LEAD_RE.match(row)
+    return m.group(0) if m else None
+
+
 def offline_snapshot(snapshot: Snapshot) -> Snapshot:
     """A copy of ``snapshot`` with world text the offline reasoner may use (see module docstring)."""
     lms = []
@@ -128,7 +147,7 @@ def offline_snapshot(snapshot: Snapshot) -> Snapshot:
                 info.pop("label")
         if lm.category == SIGN and isinstance(info.get("directions"), dict):
             info["directions"] = {
-                c: [clean(r, ROW_CAP) for r in list(info["directions"].get(c, []))[:MAX_ROWS] if is_row(r)]
+                c: [row for r in list(info["directions"].get(c, []))[:MAX_ROWS] if (row := row_for_reasoner(r))]
                 for c in CARDINALS
             }
         if lm.category == PERSON and "note" in info:
