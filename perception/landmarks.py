@@ -13,7 +13,7 @@ import math
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
-from reasonnav.types import Pose2D
+from reasonnav.types import Pose2D, wrap_angle
 
 FRONTIER = "frontier"
 DOOR = "door"
@@ -70,6 +70,15 @@ def register_category(category: str, json_name: str, detector_label: str | None 
     DECISION_CATEGORIES.add(category)
     if detector_label:
         DETECTOR_LABELS[detector_label] = category
+
+
+def move_with(old: Pose2D, new: Pose2D, xy: tuple[float, float]) -> tuple[float, float]:
+    """A map-frame point rigidly attached to a frame that moved from ``old`` to ``new``."""
+    c, s = math.cos(old.yaw), math.sin(old.yaw)
+    dx, dy = xy[0] - old.x, xy[1] - old.y
+    lx, ly = c * dx + s * dy, -s * dx + c * dy
+    c, s = math.cos(new.yaw), math.sin(new.yaw)
+    return (new.x + c * lx - s * ly, new.y + s * lx + c * ly)
 
 
 def yaw_to_cardinal(yaw: float) -> str:
@@ -207,6 +216,11 @@ class MemoryBank:
         self.frontiers: list[Landmark] = []
         self.visited_frontiers: list[tuple[float, float]] = []
         self.hidden_categories: set[str] = set()
+        #: The robot's SLAM (``keyframe_pose(id)``, ``anchor_keyframe(xy)``, ``revision``), or None:
+        #: landmarks are then anchored to keyframes and follow them when the pose graph is optimised.
+        self.anchor_source: Any = None
+        self._anchors: dict[str, tuple[int, Pose2D]] = {}  # id -> (keyframe, its pose when last placed)
+        self._anchor_revision = -1
 
     # -- objects ---------------------------------------------------------------------------
     def new_id(self, category: str) -> str:
@@ -216,9 +230,20 @@ class MemoryBank:
         return f"{category}_{n}"
 
     def upsert(self, landmark: Landmark) -> Landmark:
-        """Add a landmark or replace the one with the same id; returns the stored object."""
+        """Add a landmark or replace the one with the same id; returns the stored object.
+
+        With an :attr:`anchor_source`, a new landmark is anchored to its current keyframe.
+        """
         self._items[landmark.id] = landmark
+        if self.anchor_source is not None and landmark.id not in self._anchors:
+            self._anchor(landmark)
         return landmark
+
+    def _anchor(self, lm: Landmark) -> None:
+        kf = self.anchor_source.anchor_keyframe(lm.xy)
+        pose = None if kf is None else self.anchor_source.keyframe_pose(kf)
+        if pose is not None:
+            self._anchors[lm.id] = (kf, pose)
 
     def get(self, landmark_id: str) -> Landmark:
         """The landmark with this id (frontiers included); KeyError if unknown."""
@@ -279,8 +304,53 @@ class MemoryBank:
     def reset(self) -> None:
         """Forget everything (new floor: the paper resets SLAM and landmark maps)."""
         self._items.clear()
+        self._anchors.clear()
         self.frontiers = []
         self.visited_frontiers = []
+
+    # -- anchoring to SLAM keyframes -----------------------------------------------------------
+    def reanchor(self) -> dict[str, tuple[Pose2D, Pose2D]]:
+        """Move anchored landmarks with their keyframes; anchor new ones (to SLAM's newest keyframe).
+
+        A landmark's position (and normal, approach pose) is kept in the frame of the keyframe it is
+        anchored to: when the pose graph moves that keyframe from pose A to pose B, the landmark is
+        moved by B (+) A^-1. Call it once per perception frame (the tracker does); it costs nothing
+        when the graph has not changed.
+
+        Returns:
+            ``{landmark id: (keyframe pose before, keyframe pose after)}`` for every moved landmark.
+        """
+        src = self.anchor_source
+        moved: dict[str, tuple[Pose2D, Pose2D]] = {}
+        if src is None:
+            return moved
+        revision = int(getattr(src, "revision", 0))
+        if revision != self._anchor_revision:
+            self._anchor_revision = revision
+            for lid, (kf, old) in list(self._anchors.items()):
+                lm = self._items.get(lid)
+                new = src.keyframe_pose(kf)
+                if lm is None or new is None:
+                    self._anchors.pop(lid, None)
+                    continue
+                if new != old:
+                    lm.position = (*move_with(old, new, lm.position[:2]), lm.position[2])
+                    if lm.normal is not None:
+                        lm.normal = wrap_angle(lm.normal + new.yaw - old.yaw)
+                    if lm.approach is not None:
+                        ax, ay = move_with(old, new, (lm.approach.x, lm.approach.y))
+                        lm.approach = Pose2D(ax, ay, wrap_angle(lm.approach.yaw + new.yaw - old.yaw))
+                    self._anchors[lid] = (kf, new)
+                    moved[lid] = (old, new)
+        for lid, lm in self._items.items():
+            if lid not in self._anchors:
+                self._anchor(lm)
+        return moved
+
+    def anchor_of(self, landmark_id: str) -> int | None:
+        """The keyframe a landmark is anchored to, or None."""
+        a = self._anchors.get(landmark_id)
+        return None if a is None else a[0]
 
     # -- decisions -------------------------------------------------------------------------
     def snapshot(self, robot: Pose2D, floor: int = 0) -> Snapshot:

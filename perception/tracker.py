@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from reasonnav.perception.filters import Observation, approach_pose
-from reasonnav.perception.landmarks import Landmark, MemoryBank
+from reasonnav.perception.landmarks import Landmark, MemoryBank, move_with
 
 
 @dataclass
@@ -133,6 +133,7 @@ class Tracker:
             self.tracks = []
         self.floor = floor
         self._drop_orphans()
+        self._follow_anchors()
 
         # Greedy matching: all (observation, track) pairs of one category within the radius,
         # closest first, each used once.
@@ -178,6 +179,20 @@ class Tracker:
         # Unconfirmed tracks with no hit in the window are forgotten.
         self.tracks = [t for t in self.tracks if t.landmark_id is not None or t.recent_hits(fi, cfg.window) > 0]
         return changed
+
+    def _follow_anchors(self) -> None:
+        """Move confirmed tracks with their landmarks when SLAM re-placed them (``bank.reanchor``)."""
+        if getattr(self.bank, "anchor_source", None) is None:
+            return
+        moved = self.bank.reanchor()
+        if not moved:
+            return
+        for t in self.tracks:
+            if t.landmark_id in moved:
+                old, new = moved[t.landmark_id]
+                t.position[:2] = move_with(old, new, (float(t.position[0]), float(t.position[1])))
+                c, s = math.cos(new.yaw - old.yaw), math.sin(new.yaw - old.yaw)
+                t.normal = np.array([c * t.normal[0] - s * t.normal[1], s * t.normal[0] + c * t.normal[1]])
 
     def _new_track(self, obs: Observation, fi: int) -> Track:
         t = Track(

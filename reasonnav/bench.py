@@ -141,8 +141,14 @@ def _bench_episodes(argv: list[str]) -> int:
     return int(eval_main(argv))
 
 
+def _bench_slam(argv: list[str]) -> int:
+    from reasonnav.navigation.slam_bench import main as slam_main
+
+    return slam_main(argv)
+
+
 BENCHES = {"nav": _bench_nav, "sim": _bench_sim, "perception": _bench_perception, "reading": _bench_reading,
-           "vlm": _bench_vlm, "episodes": _bench_episodes}
+           "vlm": _bench_vlm, "episodes": _bench_episodes, "slam": _bench_slam}
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -203,6 +203,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         time_limit=args.time_limit,
         out_dir=out,
         detector=args.detector,
+        realism=args.realism,
         speech=args.speech,
         progress=not args.quiet,
     )
@@ -217,6 +218,10 @@ def _cmd_run(args: argparse.Namespace) -> int:
     kwargs["record"] = args.record  # ROS 2 bag / live Foxglove view (reasonnav.record, reasonnav.live)
     kwargs["view_port"] = args.view_port if args.view else None
     kwargs["sim"] = sim_overrides(args.stream, not args.no_frame_reuse)
+    if args.odometry_noise != "default":
+        kwargs["sim"]["odometry_noise"] = args.odometry_noise  # SimConfig preset (sim/robot.py ODOMETRY_PRESETS)
+    if args.slam:
+        kwargs["sim"]["slam"] = True  # the robot's own SLAM estimates pose and map (navigation/slam.py)
     cfg = EpisodeConfig(**kwargs)
     if args.view:
         print(f"live view: open Foxglove, Open connection -> Foxglove WebSocket -> ws://127.0.0.1:{args.view_port}",
@@ -234,6 +239,12 @@ def _cmd_run(args: argparse.Namespace) -> int:
         print(f"sim: CPU {res.cpu_time:.1f} s (sim/CPU {res.sim_cpu_ratio:.1f}x); camera frames "
               f"{int(rs.get('rendered', 0))} rendered + {int(rs.get('reused', 0))} re-used exactly (still scene), "
               f"full resolution {int(rs.get('full_rendered', 0))} + {int(rs.get('full_reused', 0))} re-used")
+    ss = res.slam_stats
+    if ss:
+        print(f"slam: {ss['scans']} scans, {ss['keyframes']} keyframes, {ss['loop_closures']} loop closures, "
+              f"{ss['map_rebuilds']} map rebuilds, {ss['weak_matches']} weak matches (odometry kept), CPU "
+              f"{ss['cpu_per_scan_ms']:.2f} ms/scan = {100 * ss['cpu_s'] / max(res.cpu_time, 1e-9):.1f} % "
+              "of the episode's CPU")
     _recording_lines(res.recording)
     return _backend_verdict(res)
 
@@ -436,6 +447,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="default / ideal: the sim detector's error model (default: realistic); owl: OWL-ViT on the "
                    "rendered frames (needs --owl-model)")
     r.add_argument("--owl-model", help="with --detector owl: local OWL-ViT/OWLv2 checkpoint folder")
+    r.add_argument("--realism", default="easy", choices=["easy", "paper"],
+                   help="how hard the world is: easy (default; masks, exact depth, exact-route answers) or paper "
+                   "(box-only detections with noisy depth and confusions, vague and busy people, 1280x720 "
+                   "full-resolution frames; see docs/benchmark.md)")
     r.add_argument("--allow-insecure-http", action="store_true",
                    help="allow a plain http:// --base-url on another host (the API key travels unencrypted)")
     r.add_argument("--speech", default="text", choices=["text", "audio"],
@@ -448,6 +463,11 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--view", action="store_true", help="serve the same streams live to Foxglove (WebSocket on "
                    "127.0.0.1, see docs/recording.md)")
     r.add_argument("--view-port", type=int, default=8765, help="port of the --view server (default: 8765)")
+    r.add_argument("--odometry-noise", default="default", choices=["default", "harsh"],
+                   help="simulated odometry noise model: 'harsh' has 4x the heading drift, 3x the rest and wheel "
+                   "slip (default: default)")
+    r.add_argument("--slam", action="store_true", help="estimate pose and map with the robot's own SLAM (scan "
+                   "matching, pose graph, loop closures) instead of raw odometry (`reasonnav bench slam`)")
     r.add_argument("--stream", type=parse_stream, metavar="WxH@HZ", help="camera detection stream: resolution and "
                    "rate (default 320x240@5; detector pixel thresholds scale with the resolution; see "
                    "`reasonnav bench sim` and `bench perception --stream` for what each costs and sees)")

@@ -109,6 +109,9 @@ class EpisodeConfig:
         view_port: serve the same streams live to Foxglove on this loopback port (None: no live view).
         sim: overrides of the simulated robot's :class:`reasonnav.sim.robot.SimConfig` (e.g.
             ``camera_width``, ``camera_height``, ``camera_rate``, ``reuse_frames``).
+        realism: ``easy`` (today's world) or ``paper`` (box-only detections, noisy depth, vague and
+            busy people, 1280x720 full-resolution frames; :mod:`reasonnav.realism`); ``sim``
+            overrides win over the preset's simulator settings.
     """
 
     world: str = "hospital"
@@ -132,9 +135,16 @@ class EpisodeConfig:
     record: str = "none"
     view_port: int | None = None
     sim: dict[str, Any] = field(default_factory=dict)
+    realism: str = "easy"
 
     def __post_init__(self) -> None:
         self.out_dir = Path(self.out_dir)
+        from reasonnav.realism import RealismError, check_realism
+
+        try:
+            check_realism(self.realism)
+        except RealismError as exc:
+            raise EpisodeConfigError(str(exc)) from None
         from reasonnav.sim.robot import SimConfig
 
         unknown = sorted(set(self.sim) - set(SimConfig.__dataclass_fields__))
@@ -190,6 +200,8 @@ class EpisodeResult:
             full resolution (:attr:`reasonnav.sim.robot.SimRobot.render_stats`).
         cpu_time: CPU seconds (user + system, every thread of this process) the episode took.
         sim_cpu_ratio: robot seconds per CPU second (the speed figure that a loaded machine does not skew).
+        slam_stats: the robot's SLAM counters and CPU (:class:`reasonnav.navigation.slam.SlamStats`);
+            {} when the pose was raw odometry.
     """
 
     success: bool
@@ -211,6 +223,7 @@ class EpisodeResult:
     render_stats: dict[str, Any] = field(default_factory=dict)
     cpu_time: float = 0.0
     sim_cpu_ratio: float = 0.0
+    slam_stats: dict[str, Any] = field(default_factory=dict)
 
 
 class AudioChannelRobot:
@@ -395,6 +408,7 @@ def build_agent(
     bank = MemoryBank()
     bank.hidden_categories = tree_cfg.hidden_categories
     stream = PerceptionStream(detector, bank, floor_fn=robot.floor)
+    bank.anchor_source = getattr(robot, "slam", None)  # landmarks follow SLAM's keyframes on a loop closure
 
     py_trees.blackboard.Blackboard.clear()
     bb = py_trees.blackboard.Client(name=client_name, namespace=keys.NAMESPACE)
@@ -474,7 +488,7 @@ def run_episode(cfg: EpisodeConfig, on_progress: Callable[[str], None] | None = 
     Raises:
         GoalError, EpisodeConfigError, FloorPlanError, ValueError: bad input, before anything runs.
     """
-    from reasonnav.perception.sim_detector import SimDetector, SimDetectorConfig
+    from reasonnav.perception.sim_detector import SimDetector
     from reasonnav.sim.directory import StaffDirectory
     from reasonnav.sim.floorplan import load_floorplan
     from reasonnav.sim.robot import SimConfig, SimRobot
@@ -493,7 +507,10 @@ def run_episode(cfg: EpisodeConfig, on_progress: Callable[[str], None] | None = 
         from reasonnav.speech import AudioDialogue
 
         dialogue = AudioDialogue(workdir=cfg.out_dir / "audio")  # SpeechUnavailable names what is missing
-    sim_robot = SimRobot(plan, SimConfig(**cfg.sim), seed=cfg.seed, start=start, task_goal=cfg.task_goal)
+    from reasonnav.realism import detector_config, sim_overrides
+
+    sim_robot = SimRobot(plan, SimConfig(**{**sim_overrides(cfg.realism), **cfg.sim}), seed=cfg.seed, start=start,
+                         task_goal=cfg.task_goal)
     robot: Any = sim_robot if dialogue is None else AudioChannelRobot(sim_robot, dialogue)
     log = EpisodeLog(cfg.out_dir / "episode.jsonl", clock=robot.clock)
     if cfg.detector == "owl":
@@ -501,13 +518,12 @@ def run_episode(cfg: EpisodeConfig, on_progress: Callable[[str], None] | None = 
 
         detector: Any = OwlDetector(str(cfg.owl_model))  # DetectorUnavailable names what is missing
     else:
-        det_cfg = SimDetectorConfig.ideal() if cfg.detector == "ideal" else SimDetectorConfig.default()
-        detector = SimDetector(sim_robot.world.labels, det_cfg, seed=cfg.seed)
+        detector = SimDetector(sim_robot.world.labels, detector_config(cfg.realism, cfg.detector), seed=cfg.seed)
 
     log.write("episode_start", world=plan.name, goal=goal, goal_room=goal_room, start=robot.pose(),
               floor=robot.floor(), backend=getattr(backend, "name", cfg.effective_backend), ablation=cfg.ablation,
               seed=cfg.seed, time_limit=cfg.time_limit, decision_latency=cfg.decision_latency, detector=cfg.detector,
-              speech=cfg.speech)
+              speech=cfg.speech, realism=cfg.realism)
     _watch_backend(backend, log, on_warning)
     if callable(getattr(backend, "preflight", None)) and backend.preflight() is not None:
         log.write("error", error=str(backend.stopped))  # a wrong key or no server: the episode ends at once
@@ -547,8 +563,13 @@ def run_episode(cfg: EpisodeConfig, on_progress: Callable[[str], None] | None = 
                         f"skill {skill:9s} landmark {lm or '-'}  decisions {bb.get(keys.DECISIONS)}")
 
     # The guard ends the episode at the limit; the margin only stops a stuck loop.
-    status, failure = agent.run(max_time=cfg.time_limit + 30.0, on_step=on_step,
-                                until=lambda: getattr(backend, "stopped", None) is not None)
+    try:
+        status, failure = agent.run(max_time=cfg.time_limit + 30.0, on_step=on_step,
+                                    until=lambda: getattr(backend, "stopped", None) is not None)
+    except BaseException:  # Ctrl-C: the bag is still closed, so it has its index and metadata.yaml
+        if recorder is not None:
+            recorder.close()
+        raise
     success = agent.succeeded(status)
     if getattr(backend, "stopped", None) is not None:  # refused / unavailable: not a navigation failure
         success, failure = False, str(backend.stopped)
@@ -580,6 +601,7 @@ def run_episode(cfg: EpisodeConfig, on_progress: Callable[[str], None] | None = 
         render_stats=dict(getattr(sim_robot, "render_stats", {})),
         cpu_time=round(cpu, 3),
         sim_cpu_ratio=round(duration / cpu, 3) if cpu > 0 else 0.0,
+        slam_stats=sim_robot.slam.stats.to_dict() if getattr(sim_robot, "slam", None) is not None else {},
     )
     people_log = getattr(getattr(sim_robot, "people", None), "log", [])
     log.write("sim_truth", people=[{k: e.get(k) for k in ("t", "npc", "kind", "goal", "knew", "true", "responded")}
@@ -588,7 +610,7 @@ def run_episode(cfg: EpisodeConfig, on_progress: Callable[[str], None] | None = 
               cpu_time=result.cpu_time, sim_cpu_ratio=result.sim_cpu_ratio, render=result.render_stats,
               decisions=result.decisions, vlm_calls=result.vlm_calls, failure_reason=result.failure_reason,
               wall_time=result.wall_time, goal_room=bb.get(keys.GOAL_ROOM), floor=robot.floor(),
-              backend_stats=backend_stats)
+              backend_stats=backend_stats, slam=result.slam_stats)
     result.recording = finish_recording(recorder, cfg.record, success, cfg.out_dir, log)
     log.close()
     robot.close()

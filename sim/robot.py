@@ -11,8 +11,11 @@ that penetrates it is not made and the base stops); then the world (people, elev
 the camera fire at their rates. The lidar scans feed the robot's own occupancy mapper;
 :meth:`SimRobot.occupancy` returns that map, and navigation plans on it.
 
-Conventions: ``pose()`` is the odometry estimate (the map frame is the odometry frame at start;
-odometry drifts with configurable noise), ``truth_pose()`` the simulator's truth (evaluation only).
+Conventions: ``pose()`` is the robot's own estimate (the map frame is the odometry frame at start):
+raw odometry, which drifts with configurable noise (``SimConfig.odometry_noise`` presets), or with
+``SimConfig.slam`` the SLAM estimate (:mod:`reasonnav.navigation.slam`: scan matching, a keyframe pose
+graph with loop closures; the map is then SLAM's, rebuilt from corrected keyframes when a loop closes);
+``odometry_pose()`` is always raw odometry, ``truth_pose()`` the simulator's truth (evaluation only).
 The camera head pans counter-clockwise for positive pan and looks up for positive tilt (radians,
 relative to the base); frames carry ``world_T_cam`` in the optical convention (x right, y down,
 z forward) in the map frame with z the height above the floor.
@@ -26,6 +29,7 @@ has the person inside (or, with ``elevator_helper``, an assumed rider) press tha
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import re
 from dataclasses import dataclass, field
@@ -77,6 +81,15 @@ class SimConfig:
         odom_trans_noise: odometry translation error std per metre travelled.
         odom_rot_noise: odometry heading error std (rad) per radian turned.
         odom_drift_noise: odometry heading error std (rad) per metre travelled.
+        odom_slip_rate: wheel-slip events per metre travelled (0: none); in a slip step the wheels
+            turn more than the base moves, so odometry over-counts that step's translation.
+        odom_slip_frac: a slip step's odometry over-count, uniform in [0, odom_slip_frac] of its motion.
+        odometry_noise: a named preset of the ``odom_*`` fields (:data:`ODOMETRY_PRESETS`: "default"
+            is the values above, "harsh" four times the drift, three times the rest, plus wheel slip);
+            a preset overrides those fields. None keeps the fields as given.
+        slam: estimate the pose and map with the robot's own SLAM
+            (:class:`reasonnav.navigation.slam.Slam2D`: scan matching, keyframe pose graph, loop
+            closures) instead of raw odometry.
         speech_rate: words per second, robot and people.
         reply_delay: seconds a person thinks before answering.
         address_range: metres within which the robot can talk to someone in front.
@@ -89,6 +102,10 @@ class SimConfig:
         reuse_frames: re-use the last rendered pixels when nothing in the scene moved and the camera
             pose, floor and size are exactly the same (bit-identical frames, counted in
             :attr:`SimRobot.render_stats`).
+        depth_noise: apply the RealSense-like depth error model (:mod:`reasonnav.sim.depth_noise`)
+            to every frame, re-used ones included (fresh noise each frame; the ``paper`` realism).
+        people_style: how people answer: ``exact`` (routes with distances) or ``paper`` (relative,
+            partial, spoken answers, wanderers and passers-by; see ``reasonnav.sim.npc.People``).
     """
 
     step: float = 0.05
@@ -120,6 +137,10 @@ class SimConfig:
     odom_trans_noise: float = 0.005
     odom_rot_noise: float = 0.005
     odom_drift_noise: float = 0.001
+    odom_slip_rate: float = 0.0
+    odom_slip_frac: float = 0.0
+    odometry_noise: str | None = None
+    slam: bool = False
     speech_rate: float = 2.5
     reply_delay: float = 1.0
     address_range: float = 2.5
@@ -129,19 +150,46 @@ class SimConfig:
     map_bounds: tuple[float, float, float, float] | None = None
     map_rate: float = 2.0
     reuse_frames: bool = True
+    depth_noise: bool = False
+    people_style: str = "exact"
+
+    def __post_init__(self) -> None:
+        if self.odometry_noise is not None and self.odometry_noise in ODOMETRY_PRESETS:
+            for name, value in ODOMETRY_PRESETS[self.odometry_noise].items():
+                setattr(self, name, value)
 
     def validate(self) -> None:
         """Raise :class:`SimRobotError` naming the first bad field."""
+        if self.odometry_noise is not None and self.odometry_noise not in ODOMETRY_PRESETS:
+            raise SimRobotError(f"SimConfig.odometry_noise: unknown preset {self.odometry_noise!r} "
+                                f"(presets: {', '.join(ODOMETRY_PRESETS)})")
+        for name in ("odom_trans_noise", "odom_rot_noise", "odom_drift_noise", "odom_slip_rate", "odom_slip_frac"):
+            if not getattr(self, name) >= 0:
+                raise SimRobotError(f"SimConfig.{name} must be >= 0, got {getattr(self, name)!r}")
         positive = ["step", "camera_width", "camera_height", "full_width", "full_height", "hfov", "near", "far",
                     "pan_rate", "tilt_rate", "lidar_rays", "lidar_rate", "lidar_range", "max_speed", "max_accel",
                     "max_yaw_rate", "max_yaw_accel", "radius", "body_height", "speech_rate", "map_rate"]
         for name in positive:
             if not getattr(self, name) > 0:
                 raise SimRobotError(f"SimConfig.{name} must be > 0, got {getattr(self, name)!r}")
+        if self.people_style not in ("exact", "paper"):
+            raise SimRobotError(f"SimConfig.people_style must be 'exact' or 'paper', got {self.people_style!r}")
         if self.camera_rate < 0:
             raise SimRobotError(f"SimConfig.camera_rate must be >= 0, got {self.camera_rate}")
         if not self.hfov < math.pi:
             raise SimRobotError(f"SimConfig.hfov must be < pi rad, got {self.hfov}")
+
+
+#: Named odometry noise models (``SimConfig.odometry_noise``, ``reasonnav run --odometry-noise``).
+#: "default" is today's model; "harsh" has four times its heading drift per metre, three times its
+#: translation and turn noise, and wheel slip (0.2 slip steps per metre, each over-counting its motion by
+#: up to 30 %).
+ODOMETRY_PRESETS: dict[str, dict[str, float]] = {
+    "default": {"odom_trans_noise": 0.005, "odom_rot_noise": 0.005, "odom_drift_noise": 0.001,
+                "odom_slip_rate": 0.0, "odom_slip_frac": 0.0},
+    "harsh": {"odom_trans_noise": 0.015, "odom_rot_noise": 0.015, "odom_drift_noise": 0.004,
+              "odom_slip_rate": 0.2, "odom_slip_frac": 0.3},
+}
 
 
 @dataclass
@@ -208,9 +256,10 @@ class SimRobot:
         self.config = config or SimConfig()
         self.config.validate()
         self._rng = np.random.default_rng(seed)
+        self._depth_rng = np.random.default_rng([seed, 13])  # own stream: the easy preset's draws stay as they were
         self.world = world if world is not None else SimWorld(plan)
         if self.world.people is None:
-            self.world.attach(people=People(plan, seed=seed, task_goal=task_goal))
+            self.world.attach(people=People(plan, seed=seed, task_goal=task_goal, style=self.config.people_style))
         if self.world.elevators is None and plan.elevators:
             self.world.attach(elevators=ElevatorBank(plan))
         self.people = self.world.people
@@ -258,6 +307,12 @@ class SimRobot:
         self.body = p.createMultiBody(0, col, vis, basePosition=self._body_pos(self._truth),
                                       physicsClientId=self.client)
         self.mapper = OccupancyMapper(config=MappingConfig(max_range=c.lidar_range), bounds=c.map_bounds)
+        #: The robot's own SLAM (``SimConfig.slam``), or None when the pose is raw odometry.
+        self.slam: Any | None = None
+        if c.slam:
+            from reasonnav.navigation.slam import Slam2D
+
+            self.slam = Slam2D(self.mapper)
         self.navigator: Any | None = None
         try:
             from reasonnav.navigation.navigator import NavConfig, Navigator
@@ -287,7 +342,12 @@ class SimRobot:
 
     # -- state --------------------------------------------------------------------------------
     def pose(self) -> Pose2D:
-        """Odometry estimate of the pose in the map frame."""
+        """The pose estimate in the map frame: SLAM's when enabled, else raw odometry."""
+        odom = Pose2D(float(self._odom[0]), float(self._odom[1]), float(self._odom[2]))
+        return odom if self.slam is None else self.slam.estimate(odom)
+
+    def odometry_pose(self) -> Pose2D:
+        """The raw odometry pose (map frame = odometry frame at start), whatever estimates the pose."""
         return Pose2D(float(self._odom[0]), float(self._odom[1]), float(self._odom[2]))
 
     def truth_pose(self) -> Pose2D:
@@ -307,8 +367,11 @@ class SimRobot:
         return self._grid
 
     def reset_map(self) -> None:
-        """Forget the map (e.g. on a new floor)."""
-        self.mapper.reset()
+        """Forget the map (e.g. on a new floor); with SLAM, a new map and pose graph."""
+        if self.slam is not None:
+            self.slam.reset()
+        else:
+            self.mapper.reset()
         self._grid = None
         self._grid_dirty = True
 
@@ -607,6 +670,10 @@ class SimRobot:
             bx += n[0] * c.odom_trans_noise * dist
             by += n[1] * c.odom_trans_noise * dist
             dth = dyaw + n[2] * (c.odom_rot_noise * abs(dyaw) + c.odom_drift_noise * dist)
+            if c.odom_slip_rate > 0 and dist > 0 and self._rng.random() < c.odom_slip_rate * dist:
+                # Wheel slip: the wheels turned further than the base moved.
+                over = 1.0 + self._rng.random() * c.odom_slip_frac
+                bx, by = bx * over, by * over
             om = self._odom[2] + dth / 2
             self._odom = np.array([self._odom[0] + bx * math.cos(om) - by * math.sin(om),
                                    self._odom[1] + bx * math.sin(om) + by * math.cos(om),
@@ -659,7 +726,11 @@ class SimRobot:
         eps = 1e-9
         if force or now + eps >= self._next_lidar:
             self._scan = self._lidar(now)
-            self.mapper.integrate(self._scan)
+            if self.slam is not None:
+                corrected = self.slam.update(self._scan, self.odometry_pose())
+                self._scan = dataclasses.replace(self._scan, pose=corrected)
+            else:
+                self.mapper.integrate(self._scan)
             self._grid_dirty = True
             self._next_lidar = now + 1.0 / c.lidar_rate
         if c.camera_rate > 0 and (force or now + eps >= self._next_camera):
@@ -685,7 +756,7 @@ class SimRobot:
             finite = np.isfinite(ranges)
             ranges[finite] += (self._rng.standard_normal(int(finite.sum())) * c.lidar_noise).astype(np.float32)
         return LaserScan(angle_min=-math.pi, angle_increment=inc, ranges=ranges, range_max=c.lidar_range,
-                         pose=self.pose(), stamp=now)
+                         pose=self.odometry_pose() if self.slam is not None else self.pose(), stamp=now)
 
     def _cam_pose(self, base: np.ndarray, z: float) -> np.ndarray:
         """Optical camera pose for a base (x, y, yaw) with the camera at height z."""
@@ -719,10 +790,15 @@ class SimRobot:
                 a.flags.writeable = False  # frames may be shared between re-uses: read-only
             self._last_render[(width, height)] = (key, (rgb, depth, seg))
             self.render_stats["full_rendered" if full else "rendered"] += 1
+        if c.depth_noise:  # after the re-use decision: a re-used frame gets fresh noise
+            from reasonnav.sim.depth_noise import noisy_depth
+
+            depth = noisy_depth(depth, self._depth_rng)
         fx = (width / 2.0) / math.tan(c.hfov / 2.0)
         fy = fx
         intr = (fx, fy, (width - 1) / 2.0, (height - 1) / 2.0)
-        return CameraFrame(rgb=rgb, depth=depth, intrinsics=intr, world_T_cam=self._cam_pose(self._odom, c.camera_z),
+        est = np.array(self.pose().as_tuple())  # the robot's own estimate (SLAM or odometry), not the truth
+        return CameraFrame(rgb=rgb, depth=depth, intrinsics=intr, world_T_cam=self._cam_pose(est, c.camera_z),
                            stamp=self.clock(), segmentation=seg, floor=self._level)
 
     def close(self) -> None:

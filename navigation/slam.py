@@ -1,0 +1,554 @@
+"""2D lidar SLAM for the low-level stream: scan matching, a keyframe pose graph, loop closures.
+
+The paper's robot runs SLAM Toolbox. This module is our simulated robot's equivalent, fed with the
+robot's own noisy odometry and lidar scans only (never the simulator's truth):
+
+- **Front end** (every scan, at the lidar rate): the odometry increment since the last scan
+  predicts the pose; point-to-line ICP of the scan's returns against a local map (the returns of
+  the last ``local_keyframes`` keyframes, placed at their current estimates, with normals) corrects
+  it. A weak prior towards the prediction keeps directions the geometry does not constrain (a long
+  bare corridor) at the odometry's value instead of letting them slide.
+- **Keyframes**: every ``keyframe_distance`` metres or ``keyframe_angle`` radians the scan becomes a
+  keyframe, a node of the pose graph, linked to the previous keyframe by the front end's relative
+  pose.
+- **Loop closures**: a new keyframe is matched against earlier keyframes near its estimate (not its
+  recent chain); an ICP result with enough inliers and a small residual adds a loop edge.
+- **Back end**: the pose graph (SE(2) ``BetweenFactorPose2`` edges, Huber-robust loop edges) is
+  optimised with gtsam's Levenberg-Marquardt after each loop closure; when keyframes move by more
+  than ``rebuild_shift`` metres the occupancy map is rebuilt from every keyframe's scan at its
+  corrected pose (:meth:`OccupancyMapper.integrate` with a pose), and listeners are told the new
+  keyframe poses (the landmark memory bank re-places landmarks anchored to keyframes).
+
+A floor change starts a new map and graph (:meth:`Slam2D.reset`); the pose estimate carries on.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from reasonnav.navigation.mapping import OccupancyMapper
+from reasonnav.types import LaserScan, Pose2D, wrap_angle
+
+
+class SlamError(ValueError):
+    """Bad SLAM configuration."""
+
+
+@dataclass
+class SlamConfig:
+    """SLAM settings (SLAM Toolbox's defaults where it has an equivalent).
+
+    Attributes:
+        keyframe_distance: metres driven between keyframes (slam_toolbox minimum_travel_distance 0.5).
+        keyframe_angle: radians turned between keyframes (slam_toolbox minimum_travel_heading 0.5).
+        local_keyframes: recent keyframes whose returns form the front end's local map.
+        point_stride: use every n-th lidar return for matching.
+        icp_iterations: Gauss-Newton iterations per match.
+        icp_max_dist: metres; correspondences farther apart are ignored (front end).
+        sigma_point: metres, noise of one point-to-line residual (weights the residuals).
+        prior_trans: metres, std of the front end's prior towards the odometry prediction.
+        prior_rot: radians, the same for heading.
+        loop_search_radius: metres; earlier keyframes this close to a new keyframe are tried.
+        loop_min_separation: keyframes; candidates must be at least this many keyframes back.
+        loop_max_dist: metres, correspondence distance of the loop-closure match (drift to absorb).
+        loop_min_inliers: fraction of points within ``loop_inlier_dist`` for a loop to be accepted.
+        loop_inlier_dist: metres.
+        loop_max_rmse: metres; accepted loop matches have a residual RMSE below this.
+        loop_every: seconds of robot time between loop-closure attempts.
+        loop_search_window: metres either way of the coarse search when ICP from the estimate fails.
+        loop_search_step: metres, its grid step.
+        loop_search_angle: radians either way of its heading search (five headings).
+        odom_sigma: (metres, metres, radians) std of a keyframe-to-keyframe front-end edge.
+        loop_sigma: (metres, metres, radians) std of a loop-closure edge.
+        rebuild_shift: metres; the map is rebuilt when an optimisation moves a keyframe this far.
+    """
+
+    keyframe_distance: float = 0.5
+    keyframe_angle: float = 0.5
+    local_keyframes: int = 12
+    point_stride: int = 2
+    icp_iterations: int = 8
+    icp_max_dist: float = 0.3
+    sigma_point: float = 0.02
+    prior_trans: float = 0.05
+    prior_rot: float = 0.02
+    loop_search_radius: float = 3.0
+    loop_min_separation: int = 30
+    loop_max_dist: float = 0.6
+    loop_min_inliers: float = 0.6
+    loop_inlier_dist: float = 0.08
+    loop_max_rmse: float = 0.04
+    loop_every: float = 1.0
+    loop_search_window: float = 0.8
+    loop_search_step: float = 0.2
+    loop_search_angle: float = 0.06
+    odom_sigma: tuple[float, float, float] = (0.02, 0.02, 0.01)
+    loop_sigma: tuple[float, float, float] = (0.03, 0.03, 0.01)
+    rebuild_shift: float = 0.03
+
+    def validate(self) -> None:
+        """Raise :class:`SlamError` naming the first bad field."""
+        for name in ("keyframe_distance", "keyframe_angle", "icp_max_dist", "sigma_point", "prior_trans",
+                     "prior_rot", "loop_search_radius", "loop_max_dist", "loop_inlier_dist", "loop_max_rmse"):
+            if not getattr(self, name) > 0:
+                raise SlamError(f"SlamConfig.{name} must be > 0, got {getattr(self, name)!r}")
+        for name in ("local_keyframes", "point_stride", "icp_iterations"):
+            if int(getattr(self, name)) < 1:
+                raise SlamError(f"SlamConfig.{name} must be >= 1, got {getattr(self, name)!r}")
+
+
+# -- SE(2) helpers ---------------------------------------------------------------------------
+
+def compose(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Pose composition a (+) b of poses (x, y, yaw)."""
+    c, s = math.cos(a[2]), math.sin(a[2])
+    return np.array([a[0] + c * b[0] - s * b[1], a[1] + s * b[0] + c * b[1], wrap_angle(a[2] + b[2])])
+
+
+def between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Relative pose a^-1 (+) b: b in a's frame."""
+    c, s = math.cos(a[2]), math.sin(a[2])
+    dx, dy = b[0] - a[0], b[1] - a[1]
+    return np.array([c * dx + s * dy, -s * dx + c * dy, wrap_angle(b[2] - a[2])])
+
+
+def transform_points(pose: np.ndarray, pts: np.ndarray) -> np.ndarray:
+    """Points (N, 2) in the frame of ``pose`` into the map frame."""
+    c, s = math.cos(pose[2]), math.sin(pose[2])
+    return np.column_stack([pose[0] + c * pts[:, 0] - s * pts[:, 1], pose[1] + s * pts[:, 0] + c * pts[:, 1]])
+
+
+def scan_points(scan: LaserScan, stride: int = 1) -> np.ndarray:
+    """Returns of a scan as (N, 2) points in the robot frame (rays without a return dropped)."""
+    r = np.asarray(scan.ranges, dtype=np.float64).reshape(-1)
+    ang = scan.angle_min + scan.angle_increment * np.arange(r.size)
+    ok = np.isfinite(r) & (r > 0.05) & (r < scan.range_max * 0.995)
+    idx = np.flatnonzero(ok)[::stride]
+    return np.column_stack([r[idx] * np.cos(ang[idx]), r[idx] * np.sin(ang[idx])])
+
+
+def point_normals(pts: np.ndarray, k: int = 6) -> tuple[np.ndarray, np.ndarray]:
+    """Unit normals of points by PCA over their k nearest neighbours, and a flatness mask."""
+    n = len(pts)
+    if n < 3:
+        return np.zeros((n, 2)), np.zeros(n, dtype=bool)
+    kk = min(k, n)
+    _, nn = cKDTree(pts).query(pts, k=kk)
+    nb = pts[nn]  # (n, k, 2)
+    d = nb - nb.mean(axis=1, keepdims=True)
+    cov = np.einsum("nki,nkj->nij", d, d) / kk
+    w, v = np.linalg.eigh(cov)
+    normals = v[:, :, 0]  # smallest eigenvalue's vector
+    flat = w[:, 0] < 0.2 * np.maximum(w[:, 1], 1e-12)  # line-like neighbourhood
+    return normals, flat
+
+
+@dataclass
+class MatchResult:
+    """An ICP result.
+
+    Attributes:
+        pose: matched pose (x, y, yaw) in the map frame.
+        inliers: fraction of scan points with a correspondence within the inlier distance.
+        rmse: metres, RMSE of the inliers' point-to-line residuals.
+        points: scan points used.
+    """
+
+    pose: np.ndarray
+    inliers: float
+    rmse: float
+    points: int
+
+
+class LocalMap:
+    """Points with normals in the map frame and a KD-tree over them (a matching target)."""
+
+    def __init__(self, pts: np.ndarray, normals: np.ndarray) -> None:
+        self.pts = pts
+        self.normals = normals
+        self.tree = cKDTree(pts) if len(pts) else None
+
+    def match(self, pts: np.ndarray, guess: np.ndarray, max_dist: float, iterations: int, sigma: float,
+              prior: np.ndarray | None = None, inlier_dist: float = 0.05) -> MatchResult:
+        """Point-to-line ICP of robot-frame ``pts`` from ``guess`` (Gauss-Newton, Huber weights).
+
+        Args:
+            pts: (N, 2) scan points in the robot frame.
+            guess: initial pose (x, y, yaw).
+            max_dist: metres; farther correspondences are ignored.
+            iterations: Gauss-Newton steps.
+            sigma: metres, residual noise.
+            prior: 3x3 information of a prior towards ``guess`` (None: no prior).
+            inlier_dist: metres, for the inlier fraction reported.
+
+        Returns:
+            The match (the guess itself when there is nothing to match).
+        """
+        x = np.array(guess, dtype=float)
+        if self.tree is None or len(pts) < 10:
+            return MatchResult(x, 0.0, math.inf, len(pts))
+        w_pt = 1.0 / sigma**2
+        huber = 2.0 * sigma
+        for it in range(iterations):
+            world = transform_points(x, pts)
+            dist, idx = self.tree.query(world, distance_upper_bound=max_dist if it < 2 else max(max_dist * 0.5, 0.1))
+            ok = np.isfinite(dist)
+            if ok.sum() < 10:
+                break
+            q, n, p, wp = self.pts[idx[ok]], self.normals[idx[ok]], pts[ok], world[ok]
+            r = np.einsum("ij,ij->i", n, wp - q)
+            c, s = math.cos(x[2]), math.sin(x[2])
+            # d(world)/d(yaw) = R' p
+            dpx = -s * p[:, 0] - c * p[:, 1]
+            dpy = c * p[:, 0] - s * p[:, 1]
+            J = np.column_stack([n[:, 0], n[:, 1], n[:, 0] * dpx + n[:, 1] * dpy])
+            a = np.abs(r)
+            w = np.where(a <= huber, 1.0, huber / np.maximum(a, 1e-12)) * w_pt
+            H = (J * w[:, None]).T @ J
+            g = (J * w[:, None]).T @ r
+            if prior is not None:
+                e = x - guess
+                e[2] = wrap_angle(e[2])
+                H = H + prior
+                g = g + prior @ e
+            try:
+                dx = -np.linalg.solve(H + np.eye(3) * 1e-6, g)
+            except np.linalg.LinAlgError:
+                break
+            x = x + dx
+            x[2] = wrap_angle(x[2])
+            if abs(dx[0]) + abs(dx[1]) < 1e-4 and abs(dx[2]) < 1e-4:
+                break
+        world = transform_points(x, pts)
+        dist, idx = self.tree.query(world, distance_upper_bound=inlier_dist)
+        ok = np.isfinite(dist)
+        if ok.any():
+            r = np.einsum("ij,ij->i", self.normals[idx[ok]], world[ok] - self.pts[idx[ok]])
+            rmse = float(np.sqrt(np.mean(r**2)))
+        else:
+            rmse = math.inf
+        return MatchResult(x, float(ok.mean()), rmse, len(pts))
+
+
+@dataclass
+class Keyframe:
+    """A pose-graph node: a scan and where it was taken.
+
+    Attributes:
+        id: index in the graph (per floor: the graph restarts on :meth:`Slam2D.reset`).
+        pose: current estimate (x, y, yaw), map frame.
+        points: the scan's returns (robot frame), for matching.
+        normals: their normals (robot frame).
+        scan: the scan itself, to rebuild the map.
+        stamp: robot-clock seconds.
+    """
+
+    id: int
+    pose: np.ndarray
+    points: np.ndarray
+    normals: np.ndarray
+    scan: LaserScan
+    stamp: float
+
+
+@dataclass
+class SlamStats:
+    """What the SLAM did (for the console summary, result.json and bench tables)."""
+
+    scans: int = 0
+    keyframes: int = 0
+    loop_attempts: int = 0
+    loop_closures: int = 0
+    optimisations: int = 0
+    map_rebuilds: int = 0
+    weak_matches: int = 0
+    coarse_searches: int = 0
+    resets: int = 0
+    # SLAM's own CPU seconds; integrating scans into the map (paid without SLAM too) is cpu_integrate_s.
+    cpu_s: float = 0.0
+    cpu_match_s: float = 0.0
+    cpu_loop_s: float = 0.0
+    cpu_rebuild_s: float = 0.0
+    cpu_integrate_s: float = 0.0
+    extra: dict = field(default_factory=dict)
+
+    def to_dict(self) -> dict:
+        """Plain dict (cpu per scan included)."""
+        d = {k: v for k, v in self.__dict__.items() if k != "extra"}
+        d["cpu_per_scan_ms"] = 1000.0 * self.cpu_s / max(self.scans, 1)  # SLAM's own: map integration excluded
+        return d
+
+
+class Slam2D:
+    """Scan matching + keyframe pose graph + loop closures over one :class:`OccupancyMapper`.
+
+    Args:
+        mapper: the occupancy map to keep (integrated at the corrected pose; rebuilt on a loop).
+        config: settings.
+    """
+
+    def __init__(self, mapper: OccupancyMapper, config: SlamConfig | None = None) -> None:
+        import gtsam  # noqa: F401  (fail early with an ImportError if the optimiser is missing)
+
+        self.mapper = mapper
+        self.config = config or SlamConfig()
+        self.config.validate()
+        self.stats = SlamStats()
+        #: Called with ``{keyframe id: new pose}`` after an optimisation moved keyframes.
+        self.listeners: list[Callable[[dict[int, Pose2D]], None]] = []
+        self._pose: np.ndarray | None = None
+        self._last_odom: np.ndarray | None = None
+        self._started = False
+        self.reset()
+        self._started = True
+
+    # -- state ----------------------------------------------------------------------------
+    def reset(self) -> None:
+        """A new map and pose graph (a new floor); the pose estimate carries on."""
+        self.keyframes: list[Keyframe] = []
+        self._edges: list[tuple[int, int, np.ndarray, bool]] = []  # (i, j, z_ij, is_loop)
+        self._local: LocalMap | None = None
+        self._local_key: tuple[int, int] | None = None
+        self._next_loop = -math.inf
+        self._loop_pairs: set[tuple[int, int]] = set()
+        self.revision = 0
+        self.mapper.reset()
+        if self._started:
+            self.stats.resets += 1
+
+    @property
+    def pose(self) -> Pose2D | None:
+        """The corrected pose at the last scan (map frame), or None before the first scan."""
+        if self._pose is None:
+            return None
+        return Pose2D(float(self._pose[0]), float(self._pose[1]), float(self._pose[2]))
+
+    def estimate(self, odom: Pose2D) -> Pose2D:
+        """The corrected pose now: the last scan's estimate plus the odometry since that scan."""
+        if self._pose is None or self._last_odom is None:
+            return odom
+        inc = between(self._last_odom, np.array(odom.as_tuple()))
+        p = compose(self._pose, inc)
+        return Pose2D(float(p[0]), float(p[1]), float(p[2]))
+
+    def keyframe_pose(self, kf_id: int) -> Pose2D | None:
+        """Current estimate of keyframe ``kf_id``, or None if unknown (e.g. after a reset)."""
+        if 0 <= kf_id < len(self.keyframes):
+            p = self.keyframes[kf_id].pose
+            return Pose2D(float(p[0]), float(p[1]), float(p[2]))
+        return None
+
+    def anchor_keyframe(self, xy: tuple[float, float]) -> int | None:
+        """The keyframe to anchor a landmark seen now at ``xy`` to: the newest (the robot saw it from there)."""
+        return self.keyframes[-1].id if self.keyframes else None
+
+    def nearest_keyframe(self, xy: tuple[float, float]) -> int | None:
+        """Id of the keyframe nearest to a map-frame point (landmark anchoring), or None."""
+        if not self.keyframes:
+            return None
+        poses = np.array([k.pose[:2] for k in self.keyframes])
+        return int(np.argmin(np.hypot(poses[:, 0] - xy[0], poses[:, 1] - xy[1])))
+
+    # -- processing -----------------------------------------------------------------------
+    def update(self, scan: LaserScan, odom: Pose2D) -> Pose2D:
+        """Process one scan taken at odometry pose ``odom``; integrate it into the map.
+
+        Args:
+            scan: the lidar scan.
+            odom: the odometry pose when it was taken.
+
+        Returns:
+            The corrected pose (map frame).
+        """
+        t0 = time.process_time()
+        cfg = self.config
+        o = np.array(odom.as_tuple(), dtype=float)
+        if self._pose is None:
+            pred = o.copy()
+        else:
+            pred = compose(self._pose, between(self._last_odom, o))
+        pts = scan_points(scan, cfg.point_stride)
+        pose = pred
+        if self.keyframes:
+            local = self._local_map()
+            prior = np.diag([1 / cfg.prior_trans**2, 1 / cfg.prior_trans**2, 1 / cfg.prior_rot**2])
+            m = local.match(pts, pred, cfg.icp_max_dist, cfg.icp_iterations, cfg.sigma_point, prior=prior)
+            if m.inliers >= 0.3 and np.isfinite(m.rmse):
+                pose = m.pose
+            else:
+                self.stats.weak_matches += 1
+        t1 = time.process_time()
+        self.stats.cpu_match_s += t1 - t0
+        self._pose, self._last_odom = pose, o
+        if self._need_keyframe(pose):
+            self._add_keyframe(pose, pts, scan)
+        p2 = Pose2D(float(pose[0]), float(pose[1]), float(pose[2]))
+        t2 = time.process_time()
+        self.mapper.integrate(scan, p2)  # raw odometry mapping pays this too
+        t3 = time.process_time()
+        self.stats.cpu_integrate_s += t3 - t2
+        self.stats.scans += 1
+        self.stats.cpu_s += (t3 - t0) - (t3 - t2)
+        return p2
+
+    def _need_keyframe(self, pose: np.ndarray) -> bool:
+        if not self.keyframes:
+            return True
+        d = between(self.keyframes[-1].pose, pose)
+        return math.hypot(d[0], d[1]) >= self.config.keyframe_distance or abs(d[2]) >= self.config.keyframe_angle
+
+    def _add_keyframe(self, pose: np.ndarray, pts_strided: np.ndarray, scan: LaserScan) -> None:
+        pts = scan_points(scan, 1)
+        normals, flat = point_normals(pts)
+        kf = Keyframe(id=len(self.keyframes), pose=pose.copy(), points=pts[flat], normals=normals[flat], scan=scan,
+                      stamp=scan.stamp)
+        if self.keyframes:
+            prev = self.keyframes[-1]
+            self._edges.append((prev.id, kf.id, between(prev.pose, pose), False))
+        self.keyframes.append(kf)
+        self.stats.keyframes += 1
+        if scan.stamp >= self._next_loop:
+            t0 = time.process_time()
+            closed = self._try_loop(kf, pts_strided)
+            self.stats.cpu_loop_s += time.process_time() - t0
+            if closed:
+                self._optimise()
+            self._next_loop = scan.stamp + self.config.loop_every
+
+    def _local_map(self) -> LocalMap:
+        n = self.config.local_keyframes
+        key = (len(self.keyframes), self.revision)
+        if self._local is None or self._local_key != key:
+            self._local = self._submap(range(max(0, len(self.keyframes) - n), len(self.keyframes)))
+            self._local_key = key
+        return self._local
+
+    def _submap(self, ids: range | list[int]) -> LocalMap:
+        pts, nrm = [], []
+        for i in ids:
+            k = self.keyframes[i]
+            pts.append(transform_points(k.pose, k.points))
+            c, s = math.cos(k.pose[2]), math.sin(k.pose[2])
+            nrm.append(np.column_stack([c * k.normals[:, 0] - s * k.normals[:, 1],
+                                        s * k.normals[:, 0] + c * k.normals[:, 1]]))
+        if not pts:
+            return LocalMap(np.zeros((0, 2)), np.zeros((0, 2)))
+        return LocalMap(np.concatenate(pts), np.concatenate(nrm))
+
+    def _try_loop(self, kf: Keyframe, pts: np.ndarray) -> bool:
+        """Match a new keyframe against earlier keyframes near it; add accepted loop edges."""
+        cfg = self.config
+        last = kf.id - cfg.loop_min_separation
+        if last < 0:
+            return False
+        poses = np.array([k.pose for k in self.keyframes[: last + 1]])
+        d = np.hypot(poses[:, 0] - kf.pose[0], poses[:, 1] - kf.pose[1])
+        cands = np.flatnonzero(d <= cfg.loop_search_radius)
+        if cands.size == 0:
+            return False
+        j = int(cands[np.argmin(d[cands])])
+        self.stats.loop_attempts += 1
+        ids = list(range(max(0, j - 3), min(last + 1, j + 4)))
+        sub = self._submap(ids)
+        m = sub.match(pts, kf.pose, cfg.loop_max_dist, cfg.icp_iterations * 2, cfg.sigma_point,
+                      inlier_dist=cfg.loop_inlier_dist)
+        if m.inliers < cfg.loop_min_inliers or m.rmse > cfg.loop_max_rmse:
+            # ICP from the estimate did not converge: a coarse correlative search over the drift window
+            # (fraction of points near a map point), then ICP from its best cell.
+            start = self._coarse_search(sub, pts, kf.pose)
+            m = sub.match(pts, start, cfg.loop_max_dist, cfg.icp_iterations * 2, cfg.sigma_point,
+                          inlier_dist=cfg.loop_inlier_dist)
+            self.stats.coarse_searches += 1
+            if m.inliers < cfg.loop_min_inliers or m.rmse > cfg.loop_max_rmse:
+                return False
+        # A second, tighter pass from the result confirms convergence (not a local minimum far off).
+        m2 = sub.match(pts, m.pose, cfg.loop_inlier_dist * 2, cfg.icp_iterations, cfg.sigma_point,
+                       inlier_dist=cfg.loop_inlier_dist)
+        if m2.inliers < cfg.loop_min_inliers or np.linalg.norm(m2.pose[:2] - m.pose[:2]) > 0.02:
+            return False
+        self._edges.append((j, kf.id, between(self.keyframes[j].pose, m2.pose), True))
+        self._loop_pairs.add((j, kf.id))
+        self.stats.loop_closures += 1
+        return True
+
+    def _coarse_search(self, sub: LocalMap, pts: np.ndarray, guess: np.ndarray) -> np.ndarray:
+        cfg = self.config
+        if sub.tree is None:
+            return guess
+        w, st = cfg.loop_search_window, cfg.loop_search_step
+        offs = np.arange(-w, w + 1e-9, st)
+        best, best_score = guess, -1.0
+        sample = pts[:: max(1, len(pts) // 120)]
+        for dth in np.arange(-cfg.loop_search_angle, cfg.loop_search_angle + 1e-9, cfg.loop_search_angle / 2):
+            base = transform_points(np.array([0.0, 0.0, guess[2] + dth]), sample)
+            for ox in offs:
+                for oy in offs:
+                    world = base + np.array([guess[0] + ox, guess[1] + oy])
+                    d, _ = sub.tree.query(world, distance_upper_bound=st)
+                    score = float(np.isfinite(d).mean())
+                    if score > best_score:
+                        best_score = score
+                        best = np.array([guess[0] + ox, guess[1] + oy, wrap_angle(guess[2] + dth)])
+        return best
+
+    def _optimise(self) -> None:
+        """Optimise the pose graph (gtsam LM); rebuild the map and notify listeners if keyframes moved."""
+        import gtsam
+
+        t0 = time.process_time()
+        cfg = self.config
+        graph = gtsam.NonlinearFactorGraph()
+        values = gtsam.Values()
+        odo = gtsam.noiseModel.Diagonal.Sigmas(np.array(cfg.odom_sigma))
+        loop = gtsam.noiseModel.Robust.Create(gtsam.noiseModel.mEstimator.Huber.Create(1.345),
+                                              gtsam.noiseModel.Diagonal.Sigmas(np.array(cfg.loop_sigma)))
+        k0 = self.keyframes[0].pose
+        graph.add(gtsam.PriorFactorPose2(0, gtsam.Pose2(*k0), gtsam.noiseModel.Diagonal.Sigmas(
+            np.array([1e-4, 1e-4, 1e-5]))))
+        for k in self.keyframes:
+            values.insert(k.id, gtsam.Pose2(*k.pose))
+        for i, j, z, is_loop in self._edges:
+            graph.add(gtsam.BetweenFactorPose2(i, j, gtsam.Pose2(*z), loop if is_loop else odo))
+        params = gtsam.LevenbergMarquardtParams()
+        params.setMaxIterations(20)
+        result = gtsam.LevenbergMarquardtOptimizer(graph, values, params).optimize()
+        self.stats.optimisations += 1
+        moved: dict[int, Pose2D] = {}
+        shift = 0.0
+        last_old = self.keyframes[-1].pose.copy()
+        for k in self.keyframes:
+            p = result.atPose2(k.id)
+            new = np.array([p.x(), p.y(), p.theta()])
+            shift = max(shift, float(np.hypot(*(new[:2] - k.pose[:2]))))
+            if np.any(np.abs(new - k.pose) > 1e-6):
+                moved[k.id] = Pose2D(float(new[0]), float(new[1]), float(new[2]))
+            k.pose = new
+        # The current pose moves with the newest keyframe.
+        self._pose = compose(self.keyframes[-1].pose, between(last_old, self._pose))
+        self.revision += 1
+        self.stats.cpu_loop_s += time.process_time() - t0
+        if shift >= cfg.rebuild_shift:
+            t1 = time.process_time()
+            self.rebuild_map()
+            self.stats.cpu_rebuild_s += time.process_time() - t1
+        if moved:
+            for fn in self.listeners:
+                fn(moved)
+
+    def rebuild_map(self) -> None:
+        """Rebuild the occupancy map from every keyframe's scan at its current pose."""
+        self.mapper.reset()
+        for k in self.keyframes:
+            self.mapper.integrate(k.scan, Pose2D(float(k.pose[0]), float(k.pose[1]), float(k.pose[2])))
+        self.stats.map_rebuilds += 1
+
+    @property
+    def loop_edges(self) -> list[tuple[int, int]]:
+        """(earlier keyframe, later keyframe) of every accepted loop closure."""
+        return sorted(self._loop_pairs)
