@@ -172,3 +172,43 @@ def test_harsh_odometry_drifts_more_than_default(tmp_path: Path) -> None:
         finally:
             robot.close()
     assert errs["harsh"] > 2 * errs["default"], errs
+
+
+def test_icp_recovers_a_known_offset() -> None:
+    from reasonnav.navigation.slam import LocalMap, point_normals, transform_points
+
+    # An L-shaped room corner plus a pillar: enough geometry to fix x, y and yaw.
+    wall_a = np.column_stack([np.linspace(-3, 3, 121), np.full(121, 2.0)])
+    wall_b = np.column_stack([np.full(81, 3.0), np.linspace(-2, 2, 81)])
+    ang = np.linspace(0, 2 * np.pi, 40, endpoint=False)
+    pillar = np.column_stack([-1 + 0.3 * np.cos(ang), -1 + 0.3 * np.sin(ang)])
+    world = np.concatenate([wall_a, wall_b, pillar])
+    normals, flat = point_normals(world)
+    target = LocalMap(world[flat], normals[flat])
+    truth = np.array([0.12, -0.08, 0.04])
+    c, s = math.cos(truth[2]), math.sin(truth[2])
+    local = (world - truth[:2]) @ np.array([[c, -s], [s, c]])  # world points in the robot frame
+    assert np.allclose(transform_points(truth, local), world)
+    m = target.match(local, np.zeros(3), max_dist=0.3, iterations=15, sigma=0.02)
+    assert np.allclose(m.pose, truth, atol=5e-3), m.pose
+    assert m.inliers > 0.9 and m.rmse < 0.01
+
+
+def test_bench_slam_refuses_bad_input_and_reports_both_estimates(tmp_path: Path, capsys) -> None:
+    from reasonnav.navigation.slam_bench import main
+
+    assert main(["--noise", "wobbly"]) == 2
+    assert "unknown noise preset" in capsys.readouterr().err
+    assert main(["--distance", "0"]) == 2
+    (tmp_path / "ring.yaml").write_text(RING)
+    out = tmp_path / "rows.json"
+    assert main(["--worlds", str(tmp_path / "ring.yaml"), "--noise", "harsh", "--distance", "25",
+                 "--json", str(out)]) == 0
+    import json
+
+    row = json.loads(out.read_text())[0]
+    assert row["distance_m"] >= 25 and row["noise"] == "harsh"
+    for key in ("slam_ate_rmse_m", "slam_ate_max_m", "odom_ate_rmse_m", "odom_ate_max_m", "slam_map_iou",
+                "odom_map_iou", "slam_cpu_per_scan_ms"):
+        assert row[key] >= 0, key
+    assert row["slam_map_iou"] > 0.8
