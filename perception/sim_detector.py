@@ -69,6 +69,19 @@ class SimDetectorConfig:
         clutter_rate: mean number of spurious boxes per frame (Poisson).
         clutter_confidence: (low, high) uniform score range of clutter.
         clutter_size_px: (low, high) uniform side length range of clutter boxes, pixels.
+        box_only: report a box, a label and a score only, like OWL-ViT (no instance mask: the
+            paper's filters then unproject the box, see ``perception/filters.py``).
+        confusion: world label -> {reported label: probability per frame}; a report as ``poster``
+            (not a query label) is a miss (a sign or plate taken for a poster), any other label a
+            confusion (an elevator door reported as ``door``).
+        grazing_cos: view cosines below this (but above ``min_view_cos``) are dropped with a
+            probability rising linearly from 0 here to 1 at ``min_view_cos`` (grazing views).
+        occlusion_fill: a box whose visible pixels fill less than this share of it (partly hidden
+            behind something nearer) is dropped with a probability rising to 1 at an empty box;
+            people are exempt (their boxes are never full).
+        wall_door_rate: mean number per frame (Poisson) of wall or window panels reported as a
+            ``door``: a door-wide column band of an unlabelled surface, its full visible height.
+        wall_door_confidence: (low, high) score factor of those reports, times the door's peak.
     """
 
     peak_confidence: dict[str, float] = field(default_factory=_default_peaks)
@@ -88,6 +101,37 @@ class SimDetectorConfig:
     clutter_rate: float = 0.3
     clutter_confidence: tuple[float, float] = (0.005, 0.06)
     clutter_size_px: tuple[int, int] = (12, 120)
+    box_only: bool = False
+    confusion: dict[str, dict[str, float]] = field(default_factory=dict)
+    grazing_cos: float = 0.0
+    occlusion_fill: float = 0.0
+    wall_door_rate: float = 0.0
+    wall_door_confidence: tuple[float, float] = (0.3, 0.8)
+
+    @classmethod
+    def paper(cls) -> SimDetectorConfig:
+        """The ``paper`` realism preset: boxes only, OWL-ViT's confusions, grazing and occlusion misses.
+
+        The paper's real-world failures are led by incorrect (33 %) and missed (27 %) detections
+        (Table 3); its detector is NanoOWL (OWL-ViT), which returns boxes and scores only.
+        """
+        return cls(
+            drop_rate=0.12,
+            box_jitter_px=3.0,
+            poster_false_positive_rate=0.35,
+            poster_as_sign_fraction=0.6,
+            clutter_rate=0.4,
+            box_only=True,
+            confusion={
+                "directions sign": {POSTER: 0.1},
+                "room label": {POSTER: 0.08},
+                "elevator": {"door": 0.15},
+            },
+            min_view_cos=0.15,
+            grazing_cos=0.45,
+            occlusion_fill=0.5,
+            wall_door_rate=0.08,
+        )
 
     @classmethod
     def default(cls) -> SimDetectorConfig:
@@ -113,10 +157,21 @@ class SimDetectorConfig:
         )
 
     def __post_init__(self) -> None:
-        for name in ("drop_rate", "poster_false_positive_rate", "poster_as_sign_fraction"):
+        for name in ("drop_rate", "poster_false_positive_rate", "poster_as_sign_fraction", "grazing_cos",
+                     "occlusion_fill"):
             v = getattr(self, name)
             if not 0.0 <= v <= 1.0:
                 raise ValueError(f"SimDetectorConfig.{name} must be within [0, 1], got {v}")
+        if self.wall_door_rate < 0:
+            raise ValueError(f"SimDetectorConfig.wall_door_rate must be >= 0, got {self.wall_door_rate}")
+        for world_label, row in self.confusion.items():
+            if world_label not in TRUE_LABELS and world_label != POSTER:
+                raise ValueError(f"SimDetectorConfig.confusion: unknown world label {world_label!r}")
+            bad = [k for k in row if k not in TRUE_LABELS and k != POSTER]
+            if bad or not 0.0 <= sum(row.values()) <= 1.0 or any(v < 0 for v in row.values()):
+                raise ValueError(f"SimDetectorConfig.confusion[{world_label!r}] needs labels from "
+                                 f"{sorted(TRUE_LABELS)} or {POSTER!r} and probabilities summing to at most 1, "
+                                 f"got {row}")
         if not 0.0 < self.near_range <= self.max_range:
             raise ValueError(
                 f"SimDetectorConfig needs 0 < near_range <= max_range, got {self.near_range}, {self.max_range}"
@@ -196,6 +251,7 @@ class SimDetector:
         self.config = config or SimDetectorConfig.default()
         self.labels: tuple[str, ...] = LABELS
         self.rng = np.random.default_rng(seed)
+        self._view_cos = 1.0  # view cosine of the last :meth:`_visibility` call (1: frontal or unknown)
 
     # -- visibility ---------------------------------------------------------------------------
     def visibility(self, frame: CameraFrame, mask: np.ndarray, label: str) -> tuple[float, float, float, bool]:
@@ -232,6 +288,7 @@ class SimDetector:
         dist = float(np.median(d))
         f_d = 1.0 if dist <= cfg.near_range else max(0.0, (cfg.max_range - dist) / (cfg.max_range - cfg.near_range))
         f_o = 1.0
+        self._view_cos = 1.0
         if label != "person":
             idx = np.arange(len(d)) if len(d) <= 600 else np.linspace(0, len(d) - 1, 600).astype(int)
             pts = unproject_pixels(frame, us[idx], vs[idx], d[idx])
@@ -240,6 +297,7 @@ class SimDetector:
                 ray = pts.mean(axis=0) - frame.world_T_cam[:3, 3]
                 ray /= max(np.linalg.norm(ray), 1e-9)
                 c = abs(float(n @ ray))
+                self._view_cos = c
                 if c < cfg.min_view_cos:
                     return f_d, 0.0, 0.0, False
                 f_o = cfg.oblique_floor + (1.0 - cfg.oblique_floor) * c
@@ -303,8 +361,15 @@ class SimDetector:
                 if cfg.drop_rate > 0 and self.rng.random() < cfg.drop_rate:
                     continue
                 label, factor = world_label, 1.0
+                row = cfg.confusion.get(world_label)
+                if row:  # drawn only when configured: the easy preset's draws stay as they were
+                    label = self._confuse(world_label, row)
+                    if label == POSTER:
+                        continue  # taken for a poster: not a query label, so a miss
             f_d, f_o, f_v, ok = self._visibility(frame, local, box, label)
             if not ok:
+                continue
+            if self._missed(local, label):
                 continue
             conf = cfg.peak_confidence.get(label, 0.5) * factor * f_d * f_o * f_v
             if cfg.confidence_noise > 0:
@@ -312,11 +377,60 @@ class SimDetector:
             conf = float(np.clip(conf, 0.0, 1.0))
             if conf <= 0.0:
                 continue
-            mask = np.zeros(shape, dtype=bool)
-            mask[box] = local
+            mask = None
+            if not cfg.box_only:
+                mask = np.zeros(shape, dtype=bool)
+                mask[box] = local
             out.append(Detection(label=label, box=self._box(box, shape), confidence=conf, source_id=body, mask=mask))
         out = merge_contained(out)
+        if cfg.wall_door_rate > 0:
+            out.extend(self._wall_doors(ids, slices))
         out.extend(self._clutter(frame))
+        return out
+
+    def _confuse(self, world_label: str, row: dict[str, float]) -> str:
+        """The label a body of ``world_label`` is reported as this frame (``row``: confusion probabilities)."""
+        r = self.rng.random()
+        acc = 0.0
+        for reported, prob in row.items():
+            acc += prob
+            if r < acc:
+                return reported
+        return world_label
+
+    def _missed(self, local: np.ndarray, label: str) -> bool:
+        """Grazing-angle and occlusion misses (off unless configured; draws only when they apply)."""
+        cfg = self.config
+        if cfg.grazing_cos > cfg.min_view_cos and self._view_cos < cfg.grazing_cos:
+            p_miss = (cfg.grazing_cos - self._view_cos) / (cfg.grazing_cos - cfg.min_view_cos)
+            if self.rng.random() < p_miss:
+                return True
+        if cfg.occlusion_fill > 0 and label != "person":
+            fill = float(local.mean())
+            if fill < cfg.occlusion_fill and self.rng.random() < 1.0 - fill / cfg.occlusion_fill:
+                return True
+        return False
+
+    def _wall_doors(self, ids: np.ndarray, slices: list) -> list[Detection]:
+        """Wall or window panels reported as doors: a column band of an unlabelled surface in view."""
+        cfg = self.config
+        h, w = ids.shape
+        out: list[Detection] = []
+        big = [b for b, sl in enumerate(slices)
+               if sl is not None and b not in self.world_labels
+               and (sl[0].stop - sl[0].start) * (sl[1].stop - sl[1].start) > 0.05 * h * w]
+        for _ in range(int(self.rng.poisson(cfg.wall_door_rate))):
+            if not big:
+                break
+            body = big[int(self.rng.integers(len(big)))]
+            band = int(self.rng.uniform(0.08, 0.2) * w)
+            u0 = int(self.rng.integers(0, max(w - band, 1)))
+            rows = np.nonzero((ids[:, u0 : u0 + band] == body).any(axis=1))[0]
+            if len(rows) < 0.2 * h:
+                continue
+            conf = cfg.peak_confidence.get("door", 0.5) * float(self.rng.uniform(*cfg.wall_door_confidence))
+            out.append(Detection(label="door", box=(float(u0), float(rows[0]), float(u0 + band), float(rows[-1] + 1)),
+                                 confidence=conf))
         return out
 
     def _clutter(self, frame: CameraFrame) -> list[Detection]:

@@ -203,6 +203,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         time_limit=args.time_limit,
         out_dir=out,
         detector=args.detector,
+        realism=args.realism,
         speech=args.speech,
         progress=not args.quiet,
     )
@@ -446,6 +447,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="default / ideal: the sim detector's error model (default: realistic); owl: OWL-ViT on the "
                    "rendered frames (needs --owl-model)")
     r.add_argument("--owl-model", help="with --detector owl: local OWL-ViT/OWLv2 checkpoint folder")
+    r.add_argument("--realism", default="easy", choices=["easy", "paper"],
+                   help="how hard the world is: easy (default; masks, exact depth, exact-route answers) or paper "
+                   "(box-only detections with noisy depth and confusions, vague and busy people, 1280x720 "
+                   "full-resolution frames; see docs/benchmark.md)")
     r.add_argument("--allow-insecure-http", action="store_true",
                    help="allow a plain http:// --base-url on another host (the API key travels unencrypted)")
     r.add_argument("--speech", default="text", choices=["text", "audio"],

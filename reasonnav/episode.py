@@ -109,6 +109,9 @@ class EpisodeConfig:
         view_port: serve the same streams live to Foxglove on this loopback port (None: no live view).
         sim: overrides of the simulated robot's :class:`reasonnav.sim.robot.SimConfig` (e.g.
             ``camera_width``, ``camera_height``, ``camera_rate``, ``reuse_frames``).
+        realism: ``easy`` (today's world) or ``paper`` (box-only detections, noisy depth, vague and
+            busy people, 1280x720 full-resolution frames; :mod:`reasonnav.realism`); ``sim``
+            overrides win over the preset's simulator settings.
     """
 
     world: str = "hospital"
@@ -132,9 +135,16 @@ class EpisodeConfig:
     record: str = "none"
     view_port: int | None = None
     sim: dict[str, Any] = field(default_factory=dict)
+    realism: str = "easy"
 
     def __post_init__(self) -> None:
         self.out_dir = Path(self.out_dir)
+        from reasonnav.realism import RealismError, check_realism
+
+        try:
+            check_realism(self.realism)
+        except RealismError as exc:
+            raise EpisodeConfigError(str(exc)) from None
         from reasonnav.sim.robot import SimConfig
 
         unknown = sorted(set(self.sim) - set(SimConfig.__dataclass_fields__))
@@ -478,7 +488,7 @@ def run_episode(cfg: EpisodeConfig, on_progress: Callable[[str], None] | None = 
     Raises:
         GoalError, EpisodeConfigError, FloorPlanError, ValueError: bad input, before anything runs.
     """
-    from reasonnav.perception.sim_detector import SimDetector, SimDetectorConfig
+    from reasonnav.perception.sim_detector import SimDetector
     from reasonnav.sim.directory import StaffDirectory
     from reasonnav.sim.floorplan import load_floorplan
     from reasonnav.sim.robot import SimConfig, SimRobot
@@ -497,7 +507,10 @@ def run_episode(cfg: EpisodeConfig, on_progress: Callable[[str], None] | None = 
         from reasonnav.speech import AudioDialogue
 
         dialogue = AudioDialogue(workdir=cfg.out_dir / "audio")  # SpeechUnavailable names what is missing
-    sim_robot = SimRobot(plan, SimConfig(**cfg.sim), seed=cfg.seed, start=start, task_goal=cfg.task_goal)
+    from reasonnav.realism import detector_config, sim_overrides
+
+    sim_robot = SimRobot(plan, SimConfig(**{**sim_overrides(cfg.realism), **cfg.sim}), seed=cfg.seed, start=start,
+                         task_goal=cfg.task_goal)
     robot: Any = sim_robot if dialogue is None else AudioChannelRobot(sim_robot, dialogue)
     log = EpisodeLog(cfg.out_dir / "episode.jsonl", clock=robot.clock)
     if cfg.detector == "owl":
@@ -505,13 +518,12 @@ def run_episode(cfg: EpisodeConfig, on_progress: Callable[[str], None] | None = 
 
         detector: Any = OwlDetector(str(cfg.owl_model))  # DetectorUnavailable names what is missing
     else:
-        det_cfg = SimDetectorConfig.ideal() if cfg.detector == "ideal" else SimDetectorConfig.default()
-        detector = SimDetector(sim_robot.world.labels, det_cfg, seed=cfg.seed)
+        detector = SimDetector(sim_robot.world.labels, detector_config(cfg.realism, cfg.detector), seed=cfg.seed)
 
     log.write("episode_start", world=plan.name, goal=goal, goal_room=goal_room, start=robot.pose(),
               floor=robot.floor(), backend=getattr(backend, "name", cfg.effective_backend), ablation=cfg.ablation,
               seed=cfg.seed, time_limit=cfg.time_limit, decision_latency=cfg.decision_latency, detector=cfg.detector,
-              speech=cfg.speech)
+              speech=cfg.speech, realism=cfg.realism)
     _watch_backend(backend, log, on_warning)
     if callable(getattr(backend, "preflight", None)) and backend.preflight() is not None:
         log.write("error", error=str(backend.stopped))  # a wrong key or no server: the episode ends at once

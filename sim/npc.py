@@ -72,6 +72,48 @@ NOT_UNDERSTOOD = (
     "Sorry, what do you mean?",
 )
 NO_THANKS = ("No thanks.", "No thanks, I'm fine.", "I'm all right, thank you.")
+IN_A_HURRY = ("Sorry, I have to run.", "Sorry, I'm late, I have to go.", "Oh, sorry, I have to go now.")
+PEOPLE_STYLES: tuple[str, ...] = ("exact", "paper")
+"""How people answer: ``exact`` routes with distances, or the ``paper``'s relative, partial, spoken form."""
+_SPOKEN_FLOORS = ("ground", "second", "third", "fourth", "fifth", "sixth", "seventh", "eighth", "ninth")
+
+
+@dataclass
+class PaperPeopleConfig:
+    """The ``paper`` style's people (``People(style="paper")``; paper Sec. 4 and appendix).
+
+    The paper's simulated people give hard-coded relative directions ("The room is on your
+    left"); its real people say things like "it's the second door down the hallway behind you",
+    some do not know, and passers-by move through the scene. Each person's role in this model is
+    drawn once per seed (reproducible).
+
+    Attributes:
+        wrong_rate: least share of answers that point the wrong way (a person's own
+            ``wrong_info_rate`` wins when larger).
+        wander_share: share of people who walk about (back and forth along the freest direction).
+        wander_distance: metres either side of their place a wanderer walks.
+        wander_period: seconds of one back-and-forth.
+        listen_pause: seconds a wanderer stands still after being spoken to.
+        leave_share: share of people who walk away mid-conversation: they answer the first
+            question, then leave (follow-up questions go unanswered).
+        passer_share: share of patients who are passers-by: they know nothing and walk about.
+    """
+
+    wrong_rate: float = 0.1
+    wander_share: float = 0.3
+    wander_distance: float = 1.5
+    wander_period: float = 40.0
+    listen_pause: float = 30.0
+    leave_share: float = 0.2
+    passer_share: float = 0.5
+
+    def __post_init__(self) -> None:
+        for name in ("wrong_rate", "wander_share", "leave_share", "passer_share"):
+            v = getattr(self, name)
+            if not 0.0 <= v <= 1.0:
+                raise NpcError(f"PaperPeopleConfig.{name} must be within [0, 1], got {v}")
+        if self.wander_distance < 0 or self.wander_period <= 0 or self.listen_pause < 0:
+            raise NpcError("PaperPeopleConfig needs wander_distance >= 0, wander_period > 0, listen_pause >= 0")
 
 
 class NpcError(ValueError):
@@ -436,6 +478,15 @@ class _Person:
     leave_to: tuple[float, float] | None = None
     gave_task: bool = False
     history: list[str] = field(default_factory=list)
+    # The paper style's draws: walks about, leaves after its first answer, knows nothing.
+    wanders: bool = False
+    leaves_mid_conversation: bool = False
+    passer_by: bool = False
+    home: tuple[float, float] | None = None
+    wander_to: tuple[float, float] | None = None
+    still_until: float = -1.0
+    wander_phase: float = 0.0
+    leave_at: float | None = None
 
 
 @dataclass
@@ -456,6 +507,10 @@ class People:
         task_goal: what a person answers to "How can I help you?" (a room number like "3027" or a
             staff name like "Dr. Lee"); None means nobody has a task ("No thanks.").
         hearing_range: metres beyond which a person does not respond.
+        style: ``exact`` (routes with distances, the easy world) or ``paper`` (relative, partial,
+            spoken answers; wanderers, people who leave mid-conversation, passers-by who know
+            nothing; see :class:`PaperPeopleConfig`).
+        paper: the ``paper`` style's settings (defaults when None).
 
     Attributes:
         log: one dict per question asked, in order: ``t``, ``npc``, ``name``, ``role``, ``level``,
@@ -472,7 +527,13 @@ class People:
         seed: int = 0,
         task_goal: str | None = None,
         hearing_range: float = HEARING_RANGE,
+        style: str = "exact",
+        paper: PaperPeopleConfig | None = None,
     ) -> None:
+        if style not in PEOPLE_STYLES:
+            raise NpcError(f"unknown people style {style!r}; choose one of {', '.join(PEOPLE_STYLES)}")
+        self.style = style
+        self.paper = paper or PaperPeopleConfig()
         self.plan = plan
         self.seed = int(seed)
         self.task_goal = task_goal
@@ -495,7 +556,19 @@ class People:
                     rng=random.Random(f"{self.seed}:{n.id}:words"),
                     wrong_rng=random.Random(f"{self.seed}:{n.id}:wrong"),
                 )
+                if style == "paper":
+                    self._draw_paper_role(self._people[n.id])
         self._staff = self._staff_directory()
+
+    def _draw_paper_role(self, p: _Person) -> None:
+        """The paper style's per-person draws (own stream: the wording draws stay as they were)."""
+        cfg = self.paper
+        r = random.Random(f"{self.seed}:{p.spec.id}:paper")
+        p.passer_by = p.spec.role == "patient" and r.random() < cfg.passer_share
+        p.wanders = p.passer_by or r.random() < cfg.wander_share
+        p.leaves_mid_conversation = r.random() < cfg.leave_share
+        p.wander_phase = r.uniform(0.0, 2.0 * math.pi)
+        p.home = p.state.pos
 
     # ------------------------------------------------------------------ positions
 
@@ -518,7 +591,9 @@ class People:
             raise NpcError(f"time must be finite, got {now}")
         self._now = max(self._now, float(now))
         for p in self._people.values():
-            t_leave = p.spec.walks_away_after
+            t_leave = self._leave_time(p)
+            if p.wanders and p.state.present and (t_leave is None or now < t_leave):
+                self._wander(p, now)
             if t_leave is None or now < t_leave or not p.state.present:
                 continue
             if p.leave_to is None:
@@ -532,6 +607,32 @@ class People:
                 p.state.yaw = math.atan2(y1 - y0, x1 - x0)
             if s >= 1.0:
                 p.state.present = False
+
+    @staticmethod
+    def _leave_time(p: _Person) -> float | None:
+        """When a person starts walking away: the plan's ``walks_away_after`` or mid-conversation."""
+        if p.spec.walks_away_after is not None and p.leave_at is not None:
+            return min(float(p.spec.walks_away_after), p.leave_at)
+        return p.spec.walks_away_after if p.leave_at is None else p.leave_at
+
+    def _wander(self, p: _Person, now: float) -> None:
+        """Walk back and forth about the person's place (standing still for a while when spoken to)."""
+        if now < p.still_until or p.home is None:
+            return
+        cfg = self.paper
+        if p.wander_to is None:
+            far = self._walk_target(p)
+            hx, hy = p.home
+            d = math.hypot(far[0] - hx, far[1] - hy)
+            s = min(1.0, cfg.wander_distance / d) if d > 1e-6 else 0.0
+            p.wander_to = (hx + s * (far[0] - hx), hy + s * (far[1] - hy))
+        (hx, hy), (tx, ty) = p.home, p.wander_to
+        # 0..1..0 along home -> wander_to; sin keeps the speed below 2 pi A / T (0.24 m/s by default).
+        f = 0.5 - 0.5 * math.cos(2.0 * math.pi * now / cfg.wander_period + p.wander_phase)
+        x, y = hx + f * (tx - hx), hy + f * (ty - hy)
+        if math.hypot(x - p.state.pos[0], y - p.state.pos[1]) > 1e-4:
+            p.state.yaw = math.atan2(y - p.state.pos[1], x - p.state.pos[0])
+        p.state.pos = (x, y)
 
     def _walk_target(self, p: _Person) -> tuple[float, float]:
         """A point up to WALK_AWAY_DISTANCE m away in the freest of the four axis directions."""
@@ -598,7 +699,8 @@ class People:
         }
         kind, goal = self._parse(question)
         entry["kind"], entry["goal"] = kind, goal
-        leaving = p.spec.walks_away_after is not None and now >= p.spec.walks_away_after
+        t_leave = self._leave_time(p)
+        leaving = t_leave is not None and now >= t_leave
         far = math.hypot(robot_pose.x - p.state.pos[0], robot_pose.y - p.state.pos[1]) > self.hearing_range
         if not p.state.present or leaving or level != p.level or far:
             entry["reason_silent"] = (
@@ -624,6 +726,14 @@ class People:
                 text = self._answer_directory(p, target, entry)
         else:
             text = p.rng.choice(NOT_UNDERSTOOD)
+        if self.style == "paper":
+            p.still_until = now + self.paper.listen_pause  # people stop to talk
+            if p.leaves_mid_conversation and p.leave_at is None:
+                if kind != "task":
+                    text = f"{text} {p.rng.choice(IN_A_HURRY)}"
+                # Gone once the answer is spoken (reply delay and about 2.5 words a second).
+                p.leave_at = now + 1.0 + len(text.split()) / 2.5 + 1.0
+                entry["walks_away"] = True
         entry["answer"] = text
         p.history.append(text)
         self.log.append(entry)
@@ -734,6 +844,8 @@ class People:
         """How well a person knows a target: "detailed", "approximate", "zone_of_room" or "none"."""
         role = p.spec.role
         known_rooms = set(p.spec.knows)
+        if p.passer_by:
+            return "none"  # a passer-by knows nothing about the building
         if target.kind in ("room", "staff"):
             room = target.rooms[0]
             if room.number in known_rooms:
@@ -754,7 +866,7 @@ class People:
         return "none"
 
     def _answer_directory(self, p: _Person, target: _Target | None, entry: dict) -> str:
-        if target is None:
+        if target is None or p.passer_by:
             return p.rng.choice(DONT_KNOW)
         role = p.spec.role
         if target.kind in ("staff", "room"):
@@ -844,6 +956,13 @@ class People:
         plan, corruption = self._maybe_corrupt(p, plan, approximate=True)
         entry["true"] = corruption is None
         entry["corruption"] = corruption
+        if self.style == "paper":
+            floor = (_SPOKEN_FLOORS[goal_level - 1] if 1 <= goal_level <= len(_SPOKEN_FLOORS)
+                     else f"number {goal_level}")
+            where = self._render_paper(p, plan, "the elevator", detailed=False)
+            return p.rng.choice((f"Take the elevator to the {floor} floor. {where}",
+                                 f"{what[0].upper()}{what[1:]}? That's up on the {floor} floor, take the elevator. "
+                                 f"{where}"))
         return f"{what[0].upper()}{what[1:]} is on floor {goal_level}; take the elevator. " + self._render_approximate(
             p, plan, "The elevator"
         )
@@ -855,6 +974,8 @@ class People:
         first direction, so that one is changed.
         """
         rate = p.spec.wrong_info_rate
+        if self.style == "paper":
+            rate = max(rate, self.paper.wrong_rate)
         draw = p.wrong_rng.random()
         coin = p.wrong_rng.random()
         if rate <= 0.0 or draw >= rate:
@@ -953,7 +1074,43 @@ class People:
         ordinal = count + 1
         return ordinal if ordinal <= len(_ORDINALS) else None
 
+    def _render_paper(self, p: _Person, plan: _Plan, subject: str | None, detailed: bool) -> str:
+        """The paper's spoken form: relative and partial, no distances.
+
+        "It's on your left", "it's the second door down the hallway behind you", "go down this way
+        and turn right, it's on your left". Only the first turn of a longer route is said.
+        """
+        rng = p.rng
+        subj = (subject or "it")
+        subj = subj[0].upper() + subj[1:]
+        verb = "are" if subj.lower().endswith(("stairs", "elevators")) else "is"
+        if plan.total < NEAR:
+            return f"{subj} {verb} {_HERE[plan.here_side]}."
+        way = {"ahead": "ahead of you", "behind": "behind you", "left": "to your left", "right": "to your right"}
+        if not detailed:
+            return rng.choice((f"{subj} {verb} down the hallway {way[plan.first]}.",
+                               f"{subj} {verb} somewhere {way[plan.first]}."))
+        if not plan.turns:
+            if plan.ordinal is not None and plan.ordinal <= len(_ORDINALS):
+                o = _ORDINALS[plan.ordinal - 1]
+                said_side = plan.final_side in ("left", "right") and rng.random() < 0.5  # partial: often no side
+                side = f", on the {plan.final_side}" if said_side else ""
+                return f"It's the {o} door down the hallway {way[plan.first]}{side}."
+            if plan.final_side in ("left", "right") and plan.first == "ahead":
+                return rng.choice((f"It's on your {plan.final_side}, a bit further down.",
+                                   f"Keep going, it's on your {plan.final_side}."))
+            return f"{subj} {verb} down the hallway {way[plan.first]}."
+        go = {"ahead": "Go straight down this hallway", "behind": "Turn around", "left": "Go to your left",
+              "right": "Go to your right"}[plan.first]
+        side, _ = plan.turns[0]
+        turn = "turn back" if side == "back" else f"turn {side}"
+        if len(plan.turns) == 1 and plan.final_side in ("left", "right"):
+            return f"{go} and {turn}, {rng.choice(('it', 'the room'))} is on your {plan.final_side}."
+        return rng.choice((f"{go} and {turn}, it's down there somewhere.", f"{go}, then {turn}; then ask again."))
+
     def _render_detailed(self, p: _Person, plan: _Plan, subject: str | None) -> str:
+        if self.style == "paper":
+            return self._render_paper(p, plan, subject, detailed=True)
         rng = p.rng
         if plan.total < NEAR:
             return rng.choice(("It's right here, ", "You're almost there: it's ")) + _HERE[plan.here_side] + "."
@@ -996,6 +1153,8 @@ class People:
         return text
 
     def _render_approximate(self, p: _Person, plan: _Plan, subject: str | None) -> str:
+        if self.style == "paper":
+            return self._render_paper(p, plan, subject, detailed=False)
         rng = p.rng
         subj = subject or "It"
         subj = subj[0].upper() + subj[1:]

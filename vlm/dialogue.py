@@ -86,6 +86,7 @@ _MOVE_RE = re.compile(r"\b(turn|take a|go|walk|head|keep|continue|double|follow|
 _STATEMENT_RE = re.compile(r"\b(it'?s|it is|it will be|you'?ll see|is|are)\b")
 _BACK_WORDS = ("around", "back", "behind")
 _ORDINAL_NAMES = {-1: "last", 1: "first", 2: "second", 3: "third", 4: "fourth", 5: "fifth", 6: "sixth"}
+_WAY_RE = re.compile(r"\b(behind|ahead|straight|to your left|to your right)\b")
 _ABS_CARD_RE = re.compile(r"\b(north|south|east|west)(?:[- ]?(east|west))?\b", re.I)
 
 
@@ -273,6 +274,11 @@ def compose_note(goal: str, robot_facing: str, answer: str) -> str:
             where = f" on the {_side_name(heading, side)} side" if side else ""
             which = _ORDINAL_NAMES.get(ordinal, f"#{ordinal}")
             side_note = f"the room is the {which} door{where}"
+            # "the second door down the hallway behind you": the hallway's direction is the leg.
+            m_way = _WAY_RE.search(low)
+            if m_way and not legs:
+                heading = _facing_yaw(robot_facing) + (_relative_turn(m_way.group(1).split()[-1]) or 0.0)
+                legs.append(_Leg(yaw_to_cardinal(heading), _distance(clause)))
             continue
         if abs_card:
             a = abs_card.group(1).capitalize()
@@ -284,6 +290,11 @@ def compose_note(goal: str, robot_facing: str, answer: str) -> str:
         if re.search(r"\b(here|almost there)\b", low) and not moving:
             side_note = "the room is right here"
         m_side = re.search(r"\bon (?:your|the) (left|right)\b", low)
+        if m_side and not moving and side_note is not None and side_note.startswith("the room is the ") \
+                and " side" not in side_note:
+            # "..., on the left" after "it's the second door down the hallway": that door's side.
+            side_note += f" on the {_side_name(heading, m_side.group(1))} side"
+            continue
         if m_side and not moving:
             if side_note == "the room is right here" or (not legs and side_note is None):
                 side_note = f"the room is right here, on the {_side_name(heading, m_side.group(1))} side"

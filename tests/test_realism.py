@@ -1,0 +1,223 @@
+"""The ``paper`` realism preset: noisy depth, box-only detections with confusions, the paper's people."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from reasonnav.episode import EpisodeConfig, EpisodeConfigError
+from reasonnav.perception.bench import world_frame
+from reasonnav.perception.sim_detector import POSTER, SimDetector, SimDetectorConfig
+from reasonnav.realism import RealismError, check_realism, detector_config, sim_overrides
+from reasonnav.sim.depth_noise import DepthNoiseConfig, depth_edges, noisy_depth
+from reasonnav.sim.floorplan import load_floorplan
+from reasonnav.sim.npc import DONT_KNOW, People
+from reasonnav.sim.world import SimWorld
+from reasonnav.types import CameraFrame, Pose2D
+from reasonnav.vlm.dialogue import compose_note
+from tests.test_npc import WHERE, _plan
+
+EAST, NORTH, WEST = 0.0, math.pi / 2, math.pi
+
+
+# -- presets ----------------------------------------------------------------------------------
+
+
+def test_presets_and_bad_names() -> None:
+    assert check_realism("easy") == "easy" and sim_overrides("easy") == {}
+    paper = sim_overrides("paper")
+    assert paper["depth_noise"] and (paper["full_width"], paper["full_height"]) == (1280, 720)
+    assert detector_config("paper").box_only and not detector_config("easy").box_only
+    assert detector_config("paper", "ideal").box_only is False  # --detector ideal stays ideal
+    with pytest.raises(RealismError, match="easy, paper"):
+        check_realism("hard")
+    with pytest.raises(EpisodeConfigError, match="unknown realism"):
+        EpisodeConfig(realism="hard")
+    assert EpisodeConfig().realism == "easy"
+
+
+def test_suite_realism_field(tmp_path) -> None:
+    from reasonnav.evaluation import SuiteError, episode_fingerprint, load_suite
+
+    f = tmp_path / "s.yaml"
+    f.write_text("name: s\nrealism: paper\ntasks:\n  - {id: a, world: hospital, goal: '3027'}\n"
+                 "  - {id: b, world: hospital, goal: '3027', realism: easy}\n")
+    a, b = load_suite(f).tasks
+    assert (a.realism, b.realism) == ("paper", "easy")
+    # An easy task's fingerprint is what it was before the field existed; a paper task's differs.
+    assert episode_fingerprint(a, "full", "offline", "hospital")["task"] != \
+        episode_fingerprint(b, "full", "offline", "hospital")["task"]
+    f.write_text("name: s\ntasks:\n  - {id: a, world: hospital, goal: '3027', realism: hard}\n")
+    with pytest.raises(SuiteError, match="realism must be one of easy, paper"):
+        load_suite(f)
+
+
+# -- depth ------------------------------------------------------------------------------------
+
+
+def test_depth_noise_grows_with_z_squared_and_has_edge_holes() -> None:
+    depth = np.full((200, 200), 2.0, np.float32)
+    depth[:, 100:] = 6.0
+    depth[:20] = np.inf
+    out = noisy_depth(depth, np.random.default_rng(0), DepthNoiseConfig(hole_rate=0.0))
+    near = out[40:, 10:90]
+    far = out[40:, 110:190]
+    near, far = near[near > 0], far[far > 0]
+    ratio = float(np.std(far) / np.std(near))
+    assert 7.0 < ratio < 11.0  # (6 / 2)^2 = 9
+    assert np.std(near) == pytest.approx(0.005 * 4, rel=0.15)
+    assert np.mean(far) == pytest.approx(6.0 * 1.01, abs=0.02)  # the bias
+    edge = depth_edges(depth, 0.1)
+    assert edge[50, 99] and edge[50, 100] and not edge[50, 50]
+    assert (out[edge] == 0).mean() > 0.4 and (out[~edge & np.isfinite(depth)] == 0).mean() == 0.0
+    assert np.isinf(out[:19]).all()  # nothing hit stays nothing hit
+    assert not out.flags.writeable and depth[50, 50] == 2.0  # a new image, the input untouched
+
+
+def test_sim_robot_noise_only_in_paper_and_fresh_on_reused_frames() -> None:
+    from reasonnav.sim.robot import SimConfig, SimRobot
+
+    plan = load_floorplan("small")
+    easy = SimRobot(plan, SimConfig(), seed=0)
+    try:
+        a, b = easy.camera_frame(full_resolution=False), None
+        easy.spin_once(0.25)
+        b = easy.camera_frame()
+        assert np.array_equal(a.depth, b.depth)  # exact z-buffer, re-used
+    finally:
+        easy.close()
+    robot = SimRobot(plan, SimConfig(**sim_overrides("paper")), seed=0)
+    try:
+        a = robot.camera_frame()
+        robot.spin_once(0.25)
+        b = robot.camera_frame()
+        assert robot.render_stats["reused"] >= 1  # the same pixels were re-used...
+        assert np.array_equal(a.rgb, b.rgb)
+        assert not np.array_equal(a.depth, b.depth)  # ...with fresh depth noise
+        assert (a.depth == 0).any()
+        full = robot.camera_frame(full_resolution=True)
+        assert full.rgb.shape[:2] == (720, 1280)
+    finally:
+        robot.close()
+
+
+# -- detector ---------------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def world():
+    w = SimWorld(load_floorplan("small"))
+    yield w
+    w.close()
+
+
+def _ids(world: SimWorld, label: str) -> list[int]:
+    return [b for b, lab in world.labels.items() if lab == label]
+
+
+def test_paper_detections_are_boxes_only(world: SimWorld) -> None:
+    cfg = SimDetectorConfig.paper()
+    cfg.drop_rate = cfg.clutter_rate = cfg.wall_door_rate = 0.0
+    dets = SimDetector(world.labels, cfg, seed=1).detect(world_frame(world, 3.0, 0.6, math.pi / 2))
+    assert dets and all(d.mask is None for d in dets)
+    easy = SimDetector(world.labels, SimDetectorConfig.default(), seed=1).detect(
+        world_frame(world, 3.0, 0.6, math.pi / 2))
+    assert any(d.mask is not None for d in easy)
+
+
+def test_confusions_misses_and_wall_doors(world: SimWorld) -> None:
+    frame = world_frame(world, 3.0, 0.6, math.pi / 2)
+    base = SimDetectorConfig.ideal()
+    seen = {d.source_id: d.label for d in SimDetector(world.labels, base).detect(frame)}
+    labels = {b: world.labels[b] for b in seen}
+    assert "door" in labels.values() and "room label" in labels.values()
+    # A room label always taken for a poster is never reported; a door always reported as a sign is.
+    cfg = SimDetectorConfig.ideal()
+    cfg.confusion = {"room label": {POSTER: 1.0}, "door": {"directions sign": 1.0}}
+    out = SimDetector(world.labels, cfg).detect(frame)
+    assert not [d for d in out if d.label == "room label"]
+    doors = [b for b, lab in labels.items() if lab == "door"]
+    assert {d.source_id: d.label for d in out if d.source_id in doors} == dict.fromkeys(doors, "directions sign")
+    # Wall panels reported as doors carry no body id; the easy preset never makes them.
+    cfg = SimDetectorConfig.ideal()
+    cfg.wall_door_rate = 20.0
+    walls = [d for d in SimDetector(world.labels, cfg, seed=2).detect(frame) if d.source_id is None]
+    assert walls and all(d.label == "door" for d in walls)
+    with pytest.raises(ValueError, match="confusion"):
+        SimDetectorConfig(confusion={"door": {"window": 0.5}})
+
+
+def test_grazing_views_are_missed() -> None:
+    # A plate seen at cos 0.2 (between min_view_cos 0.1 and grazing_cos 1.0): mostly missed.
+    h, w = 120, 160
+    seg = np.full((h, w), -1, np.int32)
+    seg[40:80, 40:120] = 5
+    us = np.arange(w, dtype=np.float32)
+    depth = np.tile(2.0 + 0.05 * (us - 40), (h, 1)).astype(np.float32)  # a surface turned away
+    frame = CameraFrame(np.zeros((h, w, 3), np.uint8), depth, (100.0, 100.0, 80.0, 60.0), np.eye(4), 0.0, seg)
+    kept = []
+    for grazing in (0.0, 1.0):
+        cfg = SimDetectorConfig.ideal()
+        cfg.min_view_cos, cfg.grazing_cos = 0.05, grazing
+        det = SimDetector({5: "room label"}, cfg, seed=0)
+        kept.append(sum(len(det.detect(frame)) for _ in range(40)))
+    assert kept[0] == 40 and kept[1] < 30
+
+
+# -- people -----------------------------------------------------------------------------------
+
+
+def test_paper_people_answer_relative_partial_without_distances() -> None:
+    plan = _plan(wrong_rate=0.0)
+    people = People(plan, seed=0, style="paper")
+    people.paper.wrong_rate = 0.0
+    text = people.answer("N1", WHERE.format(goal="Room 105"), Pose2D(2.0, 1.2, WEST), 1, 1.0)
+    print(text)
+    assert "metre" not in text and "behind you" in text and "door" in text
+    note = compose_note("Room 105", "West", text)
+    print(note)
+    assert note.startswith("Note: Go East")  # the hallway behind a robot facing West runs East
+    # Another floor: the elevator and the floor, spoken.
+    text = people.answer("N1", WHERE.format(goal="room 201"), Pose2D(2.0, 1.2, EAST), 1, 2.0)
+    print(text)
+    assert "elevator" in text and "second floor" in text and "metre" not in text
+    assert "floor 2" in compose_note("room 201", "East", text)
+    # The exact style is unchanged.
+    exact = People(plan, seed=0).answer("N1", WHERE.format(goal="Room 105"), Pose2D(2.0, 1.2, EAST), 1, 1.0)
+    assert "third door on your left" in exact and "metres" in exact
+
+
+def test_paper_people_passers_by_wanderers_and_leavers() -> None:
+    plan = _plan(wrong_rate=0.0)
+    people = People(plan, seed=0, style="paper")
+    for p in people._people.values():  # noqa: SLF001 - fix the draws for the test
+        p.passer_by = p.spec.id == "P1"
+        p.wanders = p.spec.id == "P1"
+        p.leaves_mid_conversation = p.spec.id == "N1"
+    # A passer-by knows nothing, not even the rooms in its own list.
+    text = people.answer("P1", WHERE.format(goal="Room 102"), Pose2D(11.0, 1.2, EAST), 1, 1.0)
+    assert text in DONT_KNOW
+    # A wanderer walks about (and stands still for a while once spoken to).
+    people.update(40.0)
+    start = people.state("P1").pos
+    people.update(55.0)
+    assert math.dist(start, people.state("P1").pos) > 0.3
+    # Someone who walks away mid-conversation answers once, then is gone.
+    first = people.answer("N1", WHERE.format(goal="Room 105"), Pose2D(2.0, 1.2, EAST), 1, 60.0)
+    assert first and people.log[-1].get("walks_away")
+    assert people.answer("N1", WHERE.format(goal="Room 111"), Pose2D(2.0, 1.2, EAST), 1, 75.0) == ""
+    assert people.log[-1]["reason_silent"] in ("walking away", "gone")
+
+
+def test_paper_people_wrong_share_is_honoured() -> None:
+    plan = _plan(wrong_rate=0.0)
+    people = People(plan, seed=5, style="paper")
+    people.paper.wrong_rate = 0.5
+    for p in people._people.values():  # noqa: SLF001
+        p.leaves_mid_conversation = p.passer_by = p.wanders = False
+    for i in range(200):
+        people.answer("N1", WHERE.format(goal="Room 105"), Pose2D(2.0, 1.2, EAST), 1, float(i))
+    wrong = sum(1 for e in people.log if not e["true"])
+    assert 70 < wrong < 130
