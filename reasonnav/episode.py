@@ -563,8 +563,13 @@ def run_episode(cfg: EpisodeConfig, on_progress: Callable[[str], None] | None = 
                         f"skill {skill:9s} landmark {lm or '-'}  decisions {bb.get(keys.DECISIONS)}")
 
     # The guard ends the episode at the limit; the margin only stops a stuck loop.
-    status, failure = agent.run(max_time=cfg.time_limit + 30.0, on_step=on_step,
-                                until=lambda: getattr(backend, "stopped", None) is not None)
+    try:
+        status, failure = agent.run(max_time=cfg.time_limit + 30.0, on_step=on_step,
+                                    until=lambda: getattr(backend, "stopped", None) is not None)
+    except BaseException:  # Ctrl-C: the bag is still closed, so it has its index and metadata.yaml
+        if recorder is not None:
+            recorder.close()
+        raise
     success = agent.succeeded(status)
     if getattr(backend, "stopped", None) is not None:  # refused / unavailable: not a navigation failure
         success, failure = False, str(backend.stopped)

@@ -26,7 +26,7 @@ topic                                 type                                when
 ``/decision_map``                     sensor_msgs/msg/CompressedImage     each decision (the PNG)
 ``/decisions``                        std_msgs/msg/String                 each decision (JSON)
 ``/speech``                           std_msgs/msg/String                 each utterance
-``/tree``                             std_msgs/msg/String                 each tick a status changed, >= 1 Hz
+``/tree``                             std_msgs/msg/String                 each tick a status changed, every 5 s
 ``/episode/log``                      std_msgs/msg/String                 each JSONL record
 ====================================  ==================================  ==========================
 
@@ -99,7 +99,7 @@ class RecordConfig:
         odom_hz: /odom, /tf and /ground_truth/pose per second.
         map_hz: /map per second (slam_toolbox publishes at about 1 Hz).
         landmarks_hz: /landmarks and /plan per second.
-        tree_hz: /tree snapshots per second at most (ticks where a node's status changed, and one a second).
+        tree_hz: /tree snapshots per second at most (ticks where a node's status changed, and every 5 s).
         jpeg_quality: OpenCV JPEG quality, 0-100.
     """
 
@@ -276,14 +276,27 @@ def scan_msg(scan: Any, frame_id: str = "base_link") -> Any:
         range_max=float(scan.range_max), ranges=ranges, intensities=np.zeros(0, dtype=np.float32))
 
 
-def occupancy_msg(grid: Any, stamp: float) -> Any:
-    """nav_msgs/OccupancyGrid (same layout as ours: row 0 is the southern edge, -1 unknown)."""
+def occupancy_msg(grid: Any, stamp: float, crop: bool = True) -> Any:
+    """nav_msgs/OccupancyGrid (same layout as ours: row 0 is the southern edge, -1 unknown).
+
+    With ``crop`` the message covers only the rows and columns that hold a known cell (its origin
+    moves accordingly, as a growing SLAM map's does): the unknown margin is most of the grid.
+    """
     T = typestore().types
-    rows, cols = grid.shape
-    info = T["nav_msgs/msg/MapMetaData"](map_load_time=_t(stamp), resolution=float(grid.resolution), width=cols,
-                                          height=rows, origin=_pose(grid.origin[0], grid.origin[1], 0.0))
-    data = np.ascontiguousarray(grid.data, dtype=np.int8).ravel()
-    return T["nav_msgs/msg/OccupancyGrid"](header=_header(stamp, "map"), info=info, data=data)
+    data = np.asarray(grid.data, dtype=np.int8)
+    x0, y0 = float(grid.origin[0]), float(grid.origin[1])
+    if crop:
+        known = data >= 0
+        rows, cols = np.flatnonzero(known.any(axis=1)), np.flatnonzero(known.any(axis=0))
+        if rows.size and cols.size:
+            r0, r1, c0, c1 = int(rows[0]), int(rows[-1]) + 1, int(cols[0]), int(cols[-1]) + 1
+            data = data[r0:r1, c0:c1]
+            x0, y0 = x0 + c0 * grid.resolution, y0 + r0 * grid.resolution
+    h, w = data.shape
+    info = T["nav_msgs/msg/MapMetaData"](map_load_time=_t(stamp), resolution=float(grid.resolution), width=w,
+                                          height=h, origin=_pose(x0, y0, 0.0))
+    return T["nav_msgs/msg/OccupancyGrid"](header=_header(stamp, "map"), info=info,
+                                           data=np.ascontiguousarray(data).ravel())
 
 
 def odometry_msg(pose: Any, stamp: float) -> Any:
@@ -333,10 +346,11 @@ def landmark_text(lm: Any) -> str:
 
 
 def markers_msg(landmarks: list[Any], stamp: float) -> Any:
-    """visualization_msgs/MarkerArray: DELETEALL, then a sphere and a text label per landmark.
+    """visualization_msgs/MarkerArray: DELETEALL, one SPHERE_LIST per category, a text label per object.
 
-    A visited landmark's sphere is grey and half transparent; the text names the id, the read
-    label, note or sign rows, and "(visited)".
+    Visited landmarks are drawn in a grey, half transparent list of their own; an object's text
+    names its id, the read label, note or sign rows, and "(visited)". Frontiers (many, and their ids
+    are coordinates) get spheres only.
     """
     T = typestore().types
     Marker = T["visualization_msgs/msg/Marker"]
@@ -354,16 +368,29 @@ def markers_msg(landmarks: list[Any], stamp: float) -> Any:
                 0, dtype=np.uint8)), mesh_use_embedded_materials=False)
 
     out = [marker("", 0, Marker.CUBE, Marker.DELETEALL, _pose(0, 0, 0), (1.0, 1.0, 1.0), (0, 0, 0, 0))]
-    for i, lm in enumerate(landmarks):
-        x, y = float(lm.position[0]), float(lm.position[1])
-        z = float(lm.position[2]) if len(lm.position) > 2 else 0.0
-        r, g, b = CATEGORY_COLORS.get(lm.category, (1.0, 0.3, 0.6))
-        rgba = (0.5, 0.5, 0.5, 0.5) if lm.visited else (r, g, b, 0.9)
-        out.append(marker(lm.category, 2 * i + 1, Marker.SPHERE, Marker.ADD, _pose(x, y, 0.0, max(z, 0.3)),
-                          (0.5, 0.5, 0.5), rgba))
-        out.append(marker(f"{lm.category}_text", 2 * i + 2, Marker.TEXT_VIEW_FACING, Marker.ADD,
-                          _pose(x, y, 0.0, max(z, 0.3) + 0.6), (0.4, 0.4, 0.4), (1.0, 1.0, 1.0, 1.0),
-                          landmark_text(lm)))
+    groups: dict[tuple[str, bool], list[Any]] = {}
+    for lm in landmarks:
+        groups.setdefault((lm.category, bool(lm.visited)), []).append(lm)
+
+    def height(lm: Any) -> float:
+        return max(float(lm.position[2]) if len(lm.position) > 2 else 0.0, 0.3)
+
+    mid = 1
+    for (category, visited), items in groups.items():
+        r, g, b = CATEGORY_COLORS.get(category, (1.0, 0.3, 0.6))
+        rgba = (0.5, 0.5, 0.5, 0.5) if visited else (r, g, b, 0.9)
+        spheres = marker(f"{category}{'_visited' if visited else ''}", mid, Marker.SPHERE_LIST, Marker.ADD,
+                         _pose(0, 0, 0), (0.5, 0.5, 0.5), rgba)
+        spheres.points = [_point(lm.position[0], lm.position[1], height(lm)) for lm in items]
+        out.append(spheres)
+        mid += 1
+    for lm in landmarks:
+        if lm.category == "frontier":
+            continue
+        out.append(marker(f"{lm.category}_text", mid, Marker.TEXT_VIEW_FACING, Marker.ADD,
+                          _pose(lm.position[0], lm.position[1], 0.0, height(lm) + 0.6), (0.4, 0.4, 0.4),
+                          (1.0, 1.0, 1.0, 1.0), landmark_text(lm)))
+        mid += 1
     return T["visualization_msgs/msg/MarkerArray"](markers=out)
 
 
@@ -381,10 +408,13 @@ class RecorderStats:
         counts: messages per topic.
         cpu_s: CPU seconds spent inside :meth:`Recorder.step` and :meth:`Recorder.close` (this thread).
         errors: messages that could not be built (their topic and error, at most 20 kept).
+        cpu_by_topic: CPU seconds per topic group (the topic that starts it: /camera/... covers its
+            camera_info and /tf entry, /odom its ground truth and /tf entry, /landmarks also /plan).
     """
 
     counts: dict[str, int] = field(default_factory=dict)
     cpu_s: float = 0.0
+    cpu_by_topic: dict[str, float] = field(default_factory=dict)
     errors: list[str] = field(default_factory=list)
 
 
@@ -450,11 +480,14 @@ class Recorder:
         return False
 
     def _guarded(self, topic: str, fn: Callable[[], None]) -> None:
+        c0 = time.thread_time()
         try:
             fn()
         except Exception as exc:  # a recording problem never ends an episode; it is counted and shown
             if len(self.stats.errors) < 20:
                 self.stats.errors.append(f"{topic}: {type(exc).__name__}: {exc}")
+        finally:
+            self.stats.cpu_by_topic[topic] = self.stats.cpu_by_topic.get(topic, 0.0) + time.thread_time() - c0
 
     # -- per tick ---------------------------------------------------------------------------
     def step(self) -> None:
@@ -483,7 +516,7 @@ class Recorder:
         if self._due("landmarks", now, c.landmarks_hz):
             if self.bank is not None:
                 self._guarded("/landmarks", lambda: self._landmarks(now))
-            self._guarded("/plan", lambda: self._plan(now))
+            self._guarded("/landmarks", lambda: self._plan(now))
         if self.root is not None and self._due("tree", now, c.tree_hz):
             self._guarded("/tree", lambda: self._tree(now))
         if self._tf:  # the base and camera transforms of this tick in one message
@@ -558,7 +591,7 @@ class Recorder:
         sig = tuple(n.status for n in self._tree_nodes)
         if sig == self._last_tree and now < self._tree_keepalive:
             return
-        self._tree_keepalive = now + 1.0  # at least one snapshot a second, so a seek always finds a recent one
+        self._tree_keepalive = now + 5.0  # a snapshot at least every 5 s, so a seek finds a recent one
         text = py_trees.display.unicode_tree(self.root, show_status=True)
         self._tree_nodes = list(self.root.iterate())  # a subtree may have been swapped in: walk it again
         self._last_tree = tuple(n.status for n in self._tree_nodes)
@@ -648,7 +681,8 @@ def finish_recording(recorder: Recorder | None, mode: str, success: bool, out_di
         kept = False
     info = {"bag": str(bag) if kept else None, "messages": sum(recorder.stats.counts.values()),
             "cpu_s": round(recorder.stats.cpu_s, 3), "errors": list(recorder.stats.errors), "kept": kept,
-            "mode": mode}
+            "mode": mode, "cpu_by_topic": {k: round(v, 3) for k, v in sorted(recorder.stats.cpu_by_topic.items(),
+                                                                             key=lambda kv: -kv[1])}}
     if log is not None:
         log.write("recording", **info)
     return info
@@ -760,8 +794,9 @@ def render_bag_preview(bag: str | Path, png: str | Path, at: float | None = None
     for m in getattr(last.get("/landmarks"), "markers", []):
         if m.type == 9 and m.text:  # TEXT_VIEW_FACING
             ax.text(m.pose.position.x, m.pose.position.y, m.text.split(" ")[0], fontsize=6, color="#6a1b9a")
-        elif m.type == 2:  # SPHERE
-            ax.scatter([m.pose.position.x], [m.pose.position.y], s=18, color=(m.color.r, m.color.g, m.color.b))
+        elif m.type == 7 and m.points:  # SPHERE_LIST
+            ax.scatter([p.x for p in m.points], [p.y for p in m.points], s=18, color=(m.color.r, m.color.g, m.color.b),
+                       alpha=m.color.a)
     if odom:
         xs, ys = zip(*(odom + truth), strict=False)
         ax.set_xlim(min(xs) - 12, max(xs) + 12)

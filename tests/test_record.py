@@ -69,7 +69,7 @@ def test_bag_has_every_topic_with_the_log_counts(recorded: tuple[Path, object, t
     stamps = [m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec for m in msgs["/camera/camera_info"]]
     assert stamps == [m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec for m in msgs["/camera/image_raw/compressed"]]
     assert counts["/tf_static"] == 1
-    assert counts["/tree"] >= SHORT - 1  # at least one snapshot a second
+    assert counts["/tree"] >= SHORT / 5  # at least one snapshot every 5 s
 
 
 def test_bag_messages_decode_to_what_the_robot_saw(recorded: tuple[Path, object, tuple[object, ...]]) -> None:
@@ -86,13 +86,17 @@ def test_bag_messages_decode_to_what_the_robot_saw(recorded: tuple[Path, object,
     data = np.asarray(grid.data, dtype=np.int8).reshape(grid.info.height, grid.info.width)
     free, occupied = ((data >= 0) & (data < 25)).sum(), (data >= 65).sum()
     assert free > 1000 and occupied > 100, (free, occupied)  # the robot's own map: free space and walls
+    assert (data[0] >= 0).any() and (data[-1] >= 0).any() and (data[:, 0] >= 0).any()  # cropped to known cells
     dec = json.loads(msgs["/decisions"][0].data)
     assert dec["landmark"] and dec["reasoning"] and dec["backend"] == "offline"
     dmap = msgs["/decision_map"][0]
     assert dmap.format == "png" and bytes(dmap.data[:4]) == b"\x89PNG"
     texts = [m.text for arr in msgs["/landmarks"] for m in arr.markers if m.text]
-    assert any(t.startswith("person_0") for t in texts)
-    assert any("(visited)" in t or "label" in t for t in texts) or len(texts) > 3
+    assert any(t.startswith("person_0") for t in texts) and any(t.startswith("door_") for t in texts)
+    last = msgs["/landmarks"][-1].markers
+    assert last[0].action == 3  # DELETEALL first: landmarks that are gone disappear
+    spheres = {m.ns: len(m.points) for m in last if m.type == 7}  # SPHERE_LIST per category (visited apart)
+    assert spheres.get("frontier", 0) > 0 and spheres.get("person_visited", 0) + spheres.get("person", 0) >= 1
     tree = msgs["/tree"][len(msgs["/tree"]) // 2].data
     assert "ReasonNav" in tree and "EpisodeGuard" in tree
     speech = msgs["/speech"][0].data

@@ -153,3 +153,26 @@ def test_browser_check_reports_a_broken_page(tmp_path: Path) -> None:
     assert any("boom" in e for e in res["console_errors"])
     assert any("missing.png" in e for e in res["console_errors"])
     assert res["figures"] == 0
+
+
+@pytest.mark.slow
+def test_bench_episodes_keep_failed_bags_and_link_pages(tmp_path: Path) -> None:
+    """The bench hook: a failed episode keeps its bag, a successful one does not; index.html links both pages."""
+    from reasonnav.evaluation import load_suite, run_suite, write_outputs
+
+    suite_file = tmp_path / "s.yaml"
+    suite_file.write_text("name: s\ntasks:\n  - {id: ok, world: small, goal: '104'}\n"
+                          "  - {id: short, world: small, goal: '104', time_limit: 3}\n")
+    out = tmp_path / "bench"
+    records = {r.task: r for r in run_suite(load_suite(suite_file), ["full"], out_dir=out, progress=False)}
+    assert records["ok"].success and not records["short"].success
+    ok_dir, short_dir = Path(records["ok"].log_path).parent, Path(records["short"].log_path).parent
+    assert (short_dir / "bag" / "bag.mcap").is_file() and not (ok_dir / "bag").exists()
+    paths = write_outputs(list(records.values()), out, plots=False)
+    index = paths["html"].read_text()
+    for d in (ok_dir, short_dir):
+        assert f"href='{os.path.relpath(d / 'report.html', out)}'" in index and (d / "report.html").is_file()
+    assert f"href='{os.path.relpath(short_dir / 'bag', out)}/'" in index
+    if find_chromium() is not None or os.environ.get("CI"):
+        res = browser_check(paths["html"])
+        assert res["console_errors"] == [] and res["broken_images"] == []
