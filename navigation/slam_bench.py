@@ -4,8 +4,9 @@ A drive follows paths planned on the true corridor network between random far-ap
 steered from the true pose (the drive is scripted: what is measured is the estimate, not the
 navigation). At every lidar scan the SLAM pose and the raw odometry pose are compared with the truth
 (absolute trajectory error); a second mapper integrates the same scans at the raw odometry pose, so
-both maps are scored against the true free space at the end (IoU over the cells each map observed,
-cells within one cell of a wall excluded, as ``tests/test_explore.py`` scores exploration). CPU is
+both maps are scored against the true free space at the end (IoU over the cells each map classified
+as free or occupied, cells within one cell of a wall excluded, as ``tests/test_explore.py`` scores
+exploration), and so is a third map built from the same scans at the true pose (the metric's ceiling). CPU is
 ``time.process_time`` of the SLAM's own calls against the whole drive's process CPU.
 """
 
@@ -35,9 +36,11 @@ def truth_grid(plan: Any, level: int, resolution: float = 0.1, doors: bool = Fal
 
 
 def map_iou(grid: OccupancyGrid, plan: Any, level: int) -> float:
-    """IoU of a map's free cells with the true free space, over the cells the map observed.
+    """IoU of a map's free cells with the true free space, over the cells the map classified.
 
-    Cells within one cell of a true wall are ambiguous at the map's resolution and not scored.
+    A cell counts when the map calls it free (< FREE_THRESHOLD) or occupied (>= OCCUPIED_THRESHOLD);
+    cells it has not decided on (unknown, or seen too few times) are not scored, nor cells within
+    one cell of a true wall (ambiguous at the map's resolution).
     """
     from reasonnav.sim.layout import free_space
 
@@ -49,7 +52,7 @@ def map_iou(grid: OccupancyGrid, plan: Any, level: int) -> float:
     inside = (ti[:, None] >= 0) & (ti[:, None] < truth.shape[0]) & (tj[None, :] >= 0) & (tj[None, :] < truth.shape[1])
     true_free = truth[np.clip(ti, 0, truth.shape[0] - 1)][:, np.clip(tj, 0, truth.shape[1] - 1)] & inside
     mapped_free = (grid.data >= 0) & (grid.data < OccupancyGrid.FREE_THRESHOLD)
-    observed = grid.data >= 0
+    observed = mapped_free | (grid.data >= OccupancyGrid.OCCUPIED_THRESHOLD)
     wall = ~true_free
     near_wall = ndimage.binary_dilation(wall, iterations=1) & ~wall
     score = ~near_wall & observed
@@ -155,6 +158,7 @@ def slam_drive(plan: Any, distance: float, noise: str = "default", seed: int = 0
         cfg.camera_rate = 0.0
     robot = SimRobot(plan, cfg, seed=seed)
     odo_map = OccupancyMapper(MappingConfig(max_range=cfg.lidar_range))
+    truth_map = OccupancyMapper(MappingConfig(max_range=cfg.lidar_range))  # the metric's ceiling: exact poses
     driver = CorridorDriver(robot, seed=seed)
     err_s: list[float] = []
     err_o: list[float] = []
@@ -173,6 +177,7 @@ def slam_drive(plan: Any, distance: float, noise: str = "default", seed: int = 0
                 err_s.append(math.hypot(s.x - t.x, s.y - t.y))
                 err_o.append(math.hypot(o.x - t.x, o.y - t.y))
                 odo_map.integrate(scan, o)
+                truth_map.integrate(scan, t)
             if on_progress is not None and robot.distance_travelled >= next_report:
                 on_progress(f"  {robot.distance_travelled:6.0f} m  SLAM err {err_s[-1]:.3f} m  odometry err "
                             f"{err_o[-1]:.3f} m  loops {robot.slam.stats.loop_closures}")
@@ -193,6 +198,7 @@ def slam_drive(plan: Any, distance: float, noise: str = "default", seed: int = 0
             "odom_ate_max_m": round(float(eo.max()), 4),
             "slam_map_iou": round(map_iou(robot.occupancy(), plan, level), 4),
             "odom_map_iou": round(map_iou(odo_map.grid(), plan, level), 4),
+            "truth_pose_map_iou": round(map_iou(truth_map.grid(), plan, level), 4),
             "slam_cpu_per_scan_ms": round(1000 * st.cpu_s / max(st.scans, 1), 3),
             "slam_cpu_share": round(st.cpu_s / max(cpu, 1e-9), 4),
             "drive_cpu_s": round(cpu, 1),
@@ -257,8 +263,10 @@ def main(argv: list[str] | None = None) -> int:
             print(f"{plan.name}, {noise} noise, {args.distance:.0f} m ...", flush=True)
             rows.append(slam_drive(plan, args.distance, noise, seed=args.seed, camera=args.camera,
                                    on_progress=lambda line: print(line, flush=True)))
+            print("  " + json.dumps(rows[-1]), flush=True)  # each row as soon as it is measured
     cols = ["world", "noise", "distance_m", "slam_ate_rmse_m", "slam_ate_max_m", "odom_ate_rmse_m", "odom_ate_max_m",
-            "slam_map_iou", "odom_map_iou", "slam_cpu_per_scan_ms", "slam_cpu_share", "loop_closures", "map_rebuilds",
+            "slam_map_iou", "odom_map_iou", "truth_pose_map_iou", "slam_cpu_per_scan_ms", "slam_cpu_share",
+            "loop_closures", "map_rebuilds",
             "weak_matches"]
     print("| " + " | ".join(cols) + " |")
     print("|" + "---|" * len(cols))
