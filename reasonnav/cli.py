@@ -210,11 +210,11 @@ def _cmd_run(args: argparse.Namespace) -> int:
     if args.start:
         kwargs["start"] = _parse_start(args.start, args.world, plan)
     start_floor = kwargs["start"].floor if args.start else None
+    if args.backend == "openai":  # the server and key first: a missing key is the first thing to fix
+        kwargs["backend_config"] = _openai_config(args)
     check_goal(plan, goal, start_floor)  # an impossible task is refused before the clock starts
     if args.detector == "owl":
         kwargs["owl_model"] = _owl_model(args.owl_model)
-    if args.backend == "openai":
-        kwargs["backend_config"] = _openai_config(args)
     kwargs["record"] = args.record  # ROS 2 bag / live Foxglove view (reasonnav.record, reasonnav.live)
     kwargs["view_port"] = args.view_port if args.view else None
     kwargs["sim"] = sim_overrides(args.stream, not args.no_frame_reuse)

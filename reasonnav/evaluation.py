@@ -660,8 +660,8 @@ def _run_isolated(jobs: list[tuple[Any, ...]], workers: int, on_record: Any) -> 
                     data = None
                 recv.close()
                 proc.join()
-                if data is not None:
-                    rec = EpisodeRecord(**data)
+                if data is not None:  # a worker started after an edit may know more fields: drop them
+                    rec = EpisodeRecord(**{k: v for k, v in data.items() if k in EpisodeRecord.__dataclass_fields__})
                 else:
                     task, ablation, backend, out_dir, suite_name = job[0], job[1], job[2], Path(job[3]), job[4]
                     rec = _error_record(task, ablation, backend, out_dir, suite_name,
