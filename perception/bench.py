@@ -239,6 +239,7 @@ def evaluate_preset(
     max_range: float = 5.0,
     seed: int = 0,
     camera: tuple[int, int, float, float] = (320, 240, math.radians(69.0), 1.45),
+    depth_noise: bool = False,
 ) -> tuple[DetectionCounts, LandmarkScore, MemoryBank, PerceptionStream]:
     """Teleport the camera along the corridors with one detector preset.
 
@@ -253,10 +254,14 @@ def evaluate_preset(
         max_range: metres for an object to count as in view.
         seed: detector seed.
         camera: (width, height, hfov radians, height above floor metres), the robot's stream.
+        depth_noise: apply the RealSense-like depth error model to every frame (``paper`` realism).
 
     Returns:
         (detection counts, landmark score, the bank, the stream).
     """
+    from reasonnav.sim.depth_noise import noisy_depth
+
+    depth_rng = np.random.default_rng([seed, 13])
     width, height, hfov, cam_z = camera
     det = SimDetector(world.labels, config, seed=seed)
     bank = MemoryBank()
@@ -275,7 +280,10 @@ def evaluate_preset(
                                     floor=level, floor_z=fz)
                 t1 = time.process_time()
                 stamp += 0.2
+                # Ground truth from the exact depth; the detector sees the noisy one.
                 truth = ground_truth_in_view(frame, world.labels, truth_pixels, max_range)
+                if depth_noise:
+                    frame.depth = noisy_depth(frame.depth, depth_rng)
                 t2 = time.process_time()
                 stream.process(frame)
                 counts.perception_cpu += time.process_time() - t2
@@ -350,7 +358,8 @@ def run_perception_bench(out: TextIO = sys.stdout, world_name: str = "hospital",
         drive_seconds: simulated seconds of the SimRobot drive (0 skips it).
 
     Returns:
-        ``{preset: summary}`` for presets ``ideal`` and ``default`` (teleported camera) and
+        ``{preset: summary}`` for presets ``ideal``, ``default`` (the easy realism) and ``paper`` (the
+        paper realism: box-only detections, confusions, noisy depth) with a teleported camera, and
         ``drive_default`` (the SimRobot drive); each summary has ``recall`` / ``precision`` per
         label, ``median_position_error`` (metres), ``duplicates``, ``false_landmarks``...
     """
@@ -363,8 +372,10 @@ def run_perception_bench(out: TextIO = sys.stdout, world_name: str = "hospital",
     result: dict[str, Any] = {}
     try:
         poses = drive_poses(plan, level, step)
-        for name, cfg in (("ideal", SimDetectorConfig.ideal()), ("default", SimDetectorConfig.default())):
-            counts, score, bank, _ = evaluate_preset(world, cfg, poses, level, headings=headings)
+        presets = (("ideal", SimDetectorConfig.ideal(), False), ("default", SimDetectorConfig.default(), False),
+                   ("paper", SimDetectorConfig.paper(), True))
+        for name, cfg, noise in presets:
+            counts, score, bank, _ = evaluate_preset(world, cfg, poses, level, headings=headings, depth_noise=noise)
             result[name] = _summary(counts, score, bank)
     finally:
         world.close()

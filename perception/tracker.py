@@ -31,6 +31,13 @@ class TrackerConfig:
             a slowly moving person instead of freezing.
         approach_distance: metres in front of the object for the approach pose, per category;
             categories missing here keep the observation's approach distance.
+        door_plane_merge: a door observation also joins a door track lying on the same door plane:
+            within ``door_opening`` of the track's centre along the plane, ``door_plane_depth`` across
+            it, normals parallel or opposite (seen from the corridor or from inside the room), so a
+            door is one landmark however often and from whichever side it is seen.
+        door_opening: metres along the door plane (half a door's width plus the observations' spread).
+        door_plane_depth: metres across the plane (wall thickness, and depth seen through the opening).
+        door_normal_cos: least |cos| between the track's and the observation's normals.
     """
 
     match_radius: float = 1.0
@@ -38,6 +45,10 @@ class TrackerConfig:
     window: int = 20
     max_weight: int = 30
     approach_distance: dict[str, float] = field(default_factory=dict)
+    door_plane_merge: bool = False
+    door_opening: float = 0.8
+    door_plane_depth: float = 1.5
+    door_normal_cos: float = 0.7
 
 
 @dataclass
@@ -146,6 +157,8 @@ class Tracker:
                 d = float(np.linalg.norm(t.position[:2] - p[:2]))
                 if d <= cfg.match_radius:
                     pairs.append((d, oi, ti))
+                elif cfg.door_plane_merge and t.category == "door" and self._on_door_plane(t, obs):
+                    pairs.append((d, oi, ti))
         pairs.sort()
         used_o: set[int] = set()
         used_t: set[int] = set()
@@ -179,6 +192,16 @@ class Tracker:
         # Unconfirmed tracks with no hit in the window are forgotten.
         self.tracks = [t for t in self.tracks if t.landmark_id is not None or t.recent_hits(fi, cfg.window) > 0]
         return changed
+
+    def _on_door_plane(self, t: Track, obs: Observation) -> bool:
+        """Whether a door observation lies in a door track's opening (either side of its plane)."""
+        cfg = self.config
+        n = t.normal / max(float(np.linalg.norm(t.normal)), 1e-9)
+        v = np.asarray(obs.position[:2], dtype=float) - t.position[:2]
+        along = abs(float(v @ np.array([-n[1], n[0]])))
+        across = abs(float(v @ n))
+        cos = abs(math.cos(obs.normal_yaw) * n[0] + math.sin(obs.normal_yaw) * n[1])
+        return along <= cfg.door_opening and across <= cfg.door_plane_depth and cos >= cfg.door_normal_cos
 
     def _follow_anchors(self) -> None:
         """Move confirmed tracks with their landmarks when SLAM re-placed them (``bank.reanchor``)."""
@@ -215,6 +238,8 @@ class Tracker:
         w = 1.0 / min(t.hits, self.config.max_weight)
         t.position = (1.0 - w) * t.position + w * np.asarray(obs.position, dtype=float)
         n = np.array([math.cos(obs.normal_yaw), math.sin(obs.normal_yaw)])
+        if t.category == "door" and self.config.door_plane_merge and float(n @ t.normal) < 0.0:
+            n = -n  # seen from the other side: the same plane, the track keeps the side it was first seen from
         t.normal = (1.0 - w) * t.normal + w * n
         if np.linalg.norm(t.normal) < 1e-6:
             t.normal = n

@@ -536,6 +536,9 @@ def run_episode(cfg: EpisodeConfig, on_progress: Callable[[str], None] | None = 
                         backends=backends, ablation=cfg.ablation, time_limit=cfg.time_limit,
                         decision_latency=cfg.decision_latency, tick=cfg.tick, client_name="episode",
                         directory=directory)
+    from reasonnav.realism import tune_tracker
+
+    tune_tracker(agent.stream.tracker.config, cfg.realism, sim_robot.config.camera_rate)  # paper: 1.3 s window
     bb, bank, trajectory = agent.blackboard, agent.bank, agent.trajectory
     t0 = robot.clock()
     state = {"next_pose": t0, "next_progress": t0}

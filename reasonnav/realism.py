@@ -50,3 +50,21 @@ def detector_config(name: str, detector: str = "default") -> Any:
     if detector == "ideal":
         return SimDetectorConfig.ideal()
     return SimDetectorConfig.paper() if name == "paper" else SimDetectorConfig.default()
+
+
+#: Seconds the tracker's hit window spans in the paper (3 hits in the last 20 frames at 15 FPS).
+PAPER_TRACKER_WINDOW_S = 20 / 15.0
+
+
+def tune_tracker(config: Any, name: str, camera_rate: float) -> Any:
+    """Set a :class:`~reasonnav.perception.tracker.TrackerConfig` for a preset (in place; returned).
+
+    ``paper``: doors merge on their plane and opening (one landmark per door from either side),
+    and the hit window spans the paper's 1.3 s at the stream's rate (7 frames at 5 Hz, 20 at
+    15 FPS), never fewer frames than the hits it needs. ``easy`` leaves it as it is.
+    """
+    if check_realism(name) == "paper":
+        config.door_plane_merge = True
+        if camera_rate > 0:
+            config.window = max(config.min_hits, round(PAPER_TRACKER_WINDOW_S * camera_rate))
+    return config

@@ -221,3 +221,15 @@ def test_paper_people_wrong_share_is_honoured() -> None:
         people.answer("N1", WHERE.format(goal="Room 105"), Pose2D(2.0, 1.2, EAST), 1, float(i))
     wrong = sum(1 for e in people.log if not e["true"])
     assert 70 < wrong < 130
+
+
+def test_paper_tracker_window_spans_the_papers_1_3_s() -> None:
+    from reasonnav.perception.tracker import TrackerConfig
+    from reasonnav.realism import tune_tracker
+
+    easy = tune_tracker(TrackerConfig(), "easy", 5.0)
+    assert (easy.window, easy.door_plane_merge) == (20, False)
+    assert (tune_tracker(TrackerConfig(), "paper", 5.0).window, tune_tracker(TrackerConfig(), "paper", 15.0).window) \
+        == (7, 20)
+    assert tune_tracker(TrackerConfig(), "paper", 1.0).window == 3  # never fewer frames than the hits needed
+    assert tune_tracker(TrackerConfig(), "paper", 5.0).door_plane_merge
