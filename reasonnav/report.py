@@ -32,6 +32,7 @@ import sys
 import tempfile
 import time
 from dataclasses import dataclass, field
+from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
@@ -190,6 +191,12 @@ class _TrueDistance:
         return d if math.isfinite(d) else None
 
 
+@lru_cache(maxsize=8)
+def _judge(world: str, goal: str | None) -> _TrueDistance:
+    """One distance field per (world, goal): a suite page judges many episodes of the same task."""
+    return _TrueDistance(world, goal)
+
+
 def analyse(records: list[dict[str, Any]], world: str | None = None) -> tuple[list[DecisionView], str]:
     """The decisions of a log with their source, outcome, what they read and a ground-truth verdict.
 
@@ -209,7 +216,7 @@ def analyse(records: list[dict[str, Any]], world: str | None = None) -> tuple[li
     current = None
     for r in records:
         kind = r.get("kind")
-        if kind == "recovery" and r.get("leaf", "").startswith("Choose"):
+        if kind == "recovery" and str(r.get("leaf") or "").startswith("Choose"):
             pending_recoveries.append(r)
         elif kind == "decision":
             current = DecisionView(n=int(r.get("n", len(views))), t=float(r.get("t", 0.0)), record=r,
@@ -231,7 +238,7 @@ def analyse(records: list[dict[str, Any]], world: str | None = None) -> tuple[li
         for r in records:  # a person may have told the room later
             if r.get("kind") == "goal_update" and r.get("goal_room"):
                 goal = str(r["goal_room"])
-        judge = _TrueDistance(str(world or start.get("world") or ""), goal or None)
+        judge = _judge(str(world or start.get("world") or ""), goal or None)
     except Exception as exc:  # a real robot's log or a plan that is gone: the page is still written
         note = f"decisions not judged against ground truth: {type(exc).__name__}: {exc}"
     for v in views:
