@@ -61,6 +61,10 @@ class SlamConfig:
         loop_inlier_dist: metres.
         loop_max_rmse: metres; accepted loop matches have a residual RMSE below this.
         loop_every: seconds of robot time between loop-closure attempts.
+        loop_min_information: smallest eigenvalue (1/m^2) of a loop match's translational information
+            for it to be accepted; below it the scan constrains some direction too little (a bare
+            corridor) and the match may have slid along it. 5e4 is about 20 points of wall
+            (at sigma_point 0.02 m) facing that direction.
         loop_search_window: metres either way of the coarse search when ICP from the estimate fails.
         loop_search_step: metres, its grid step.
         loop_search_angle: radians either way of its heading search (five headings).
@@ -85,6 +89,7 @@ class SlamConfig:
     loop_inlier_dist: float = 0.08
     loop_max_rmse: float = 0.04
     loop_every: float = 1.0
+    loop_min_information: float = 5e4
     loop_search_window: float = 0.8
     loop_search_step: float = 0.2
     loop_search_angle: float = 0.06
@@ -158,12 +163,16 @@ class MatchResult:
         inliers: fraction of scan points with a correspondence within the inlier distance.
         rmse: metres, RMSE of the inliers' point-to-line residuals.
         points: scan points used.
+        info: 3x3 information (J^T W J) of the scan residuals at the last step, prior excluded: its
+            smallest translational eigenvalue is small where the geometry leaves a direction free
+            (a bare corridor).
     """
 
     pose: np.ndarray
     inliers: float
     rmse: float
     points: int
+    info: np.ndarray = field(default_factory=lambda: np.zeros((3, 3)))
 
 
 class LocalMap:
@@ -195,6 +204,7 @@ class LocalMap:
             return MatchResult(x, 0.0, math.inf, len(pts))
         w_pt = 1.0 / sigma**2
         huber = 2.0 * sigma
+        info = np.zeros((3, 3))
         for it in range(iterations):
             world = transform_points(x, pts)
             dist, idx = self.tree.query(world, distance_upper_bound=max_dist if it < 2 else max(max_dist * 0.5, 0.1))
@@ -211,6 +221,7 @@ class LocalMap:
             a = np.abs(r)
             w = np.where(a <= huber, 1.0, huber / np.maximum(a, 1e-12)) * w_pt
             H = (J * w[:, None]).T @ J
+            info = H
             g = (J * w[:, None]).T @ r
             if prior is not None:
                 e = x - guess
@@ -233,7 +244,7 @@ class LocalMap:
             rmse = float(np.sqrt(np.mean(r**2)))
         else:
             rmse = math.inf
-        return MatchResult(x, float(ok.mean()), rmse, len(pts))
+        return MatchResult(x, float(ok.mean()), rmse, len(pts), info)
 
 
 @dataclass
@@ -269,6 +280,7 @@ class SlamStats:
     map_rebuilds: int = 0
     weak_matches: int = 0
     coarse_searches: int = 0
+    degenerate_loops: int = 0
     resets: int = 0
     # SLAM's own CPU seconds; integrating scans into the map (paid without SLAM too) is cpu_integrate_s.
     cpu_s: float = 0.0
@@ -471,6 +483,10 @@ class Slam2D:
         m2 = sub.match(pts, m.pose, cfg.loop_inlier_dist * 2, cfg.icp_iterations, cfg.sigma_point,
                        inlier_dist=cfg.loop_inlier_dist)
         if m2.inliers < cfg.loop_min_inliers or np.linalg.norm(m2.pose[:2] - m.pose[:2]) > 0.02:
+            return False
+        # A corridor leaves the match free along it: such a "closure" can slide anywhere, reject it.
+        if float(np.linalg.eigvalsh(m2.info[:2, :2])[0]) < cfg.loop_min_information:
+            self.stats.degenerate_loops += 1
             return False
         self._edges.append((j, kf.id, between(self.keyframes[j].pose, m2.pose), True))
         self._loop_pairs.add((j, kf.id))
