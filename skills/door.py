@@ -13,17 +13,20 @@ from reasonnav.behaviors.approach_closer import ApproachCloser
 from reasonnav.behaviors.pan_tilt import PanTiltSearch
 from reasonnav.behaviors.read_label import ReadLabel
 from reasonnav.behaviors.recovery import create_recovery, spin_recovery
-from reasonnav.skills.common import approach_with_recovery, head_home
+from reasonnav.skills.common import approach_with_recovery, head_home, head_home_on_failure
 
 
 def create_door_subtree(config: object) -> py_trees.behaviour.Behaviour:
     """Sequence: Approach, PanTiltSearch(room label), ApproachCloser, ReadLabel, head home.
 
+    A failure half-way (no label, unreadable plate, blocked reading pose) brings the head home
+    first and fails with the failed step's reason (:func:`head_home_on_failure`).
+
     Args:
         config: a TreeConfig.
     """
-    return py_trees.composites.Sequence(
-        name="Door skill",
+    steps = py_trees.composites.Sequence(
+        name="Door skill steps",
         memory=True,
         children=[
             approach_with_recovery(config, standoff=config.door_standoff, name="Approach door"),  # type: ignore[attr-defined]
@@ -33,3 +36,4 @@ def create_door_subtree(config: object) -> py_trees.behaviour.Behaviour:
             head_home(),
         ],
     )
+    return head_home_on_failure(steps, name="Door skill")

@@ -8,17 +8,20 @@ from reasonnav.behaviors import keys
 from reasonnav.behaviors.approach_closer import ApproachCloser
 from reasonnav.behaviors.read_sign import ReadSign
 from reasonnav.behaviors.recovery import create_recovery, spin_recovery
-from reasonnav.skills.common import approach_with_recovery, head_home
+from reasonnav.skills.common import approach_with_recovery, head_home, head_home_on_failure
 
 
 def create_sign_subtree(config: object) -> py_trees.behaviour.Behaviour:
     """Sequence: Approach, face the sign with the head on it, ReadSign, head home.
 
+    A failure half-way (no label, unreadable plate, blocked reading pose) brings the head home
+    first and fails with the failed step's reason (:func:`head_home_on_failure`).
+
     Args:
         config: a TreeConfig.
     """
-    return py_trees.composites.Sequence(
-        name="Sign skill",
+    steps = py_trees.composites.Sequence(
+        name="Sign skill steps",
         memory=True,
         children=[
             approach_with_recovery(config, standoff=config.sign_standoff, name="Approach sign"),  # type: ignore[attr-defined]
@@ -33,3 +36,4 @@ def create_sign_subtree(config: object) -> py_trees.behaviour.Behaviour:
             head_home(),
         ],
     )
+    return head_home_on_failure(steps, name="Sign skill")
