@@ -14,7 +14,6 @@ from pathlib import Path
 from typing import Any
 
 import py_trees
-import pytest
 import yaml
 from py_trees.common import Status
 
@@ -146,8 +145,8 @@ def test_person_who_walks_away_mid_question_gives_a_no_answer_note_and_the_loop_
         h.close()
 
 
-@pytest.mark.slow  # about 50 robot seconds of driving and mapping before "no path" (about 50 s CPU)
 def test_frontier_behind_a_wall_fails_after_driving_and_the_loop_goes_on() -> None:
+    # The longest here: about 50 robot seconds of driving and mapping before "no path" (about 15 s CPU).
     h = SimHarness("small", start=(1.0, 1.2, 0.0), config=TreeConfig(nav_retries=0))
     try:
         h.look(1.0)
