@@ -207,6 +207,8 @@ def slam_drive(plan: Any, distance: float, noise: str = "default", seed: int = 0
             "loop_attempts": st.loop_attempts,
             "map_rebuilds": st.map_rebuilds,
             "weak_matches": st.weak_matches,
+            "degenerate_loops": st.degenerate_loops,
+            "coarse_searches": st.coarse_searches,
             "cpu_match_s": round(st.cpu_match_s, 2),
             "cpu_loop_s": round(st.cpu_loop_s, 2),
             "cpu_rebuild_s": round(st.cpu_rebuild_s, 2),
