@@ -37,6 +37,8 @@ from typing import Any
 
 import yaml
 
+from reasonnav.failures import FAILURE_CAUSES  # the paper's failure categories (Table 3) plus timeout
+
 #: The paper's penalties for failed episodes (Sec. 4, "Metrics").
 FAIL_DURATION = 900.0
 FAIL_DISTANCE = 100.0
@@ -45,16 +47,6 @@ FAIL_DISTANCE = 100.0
 VLM_ONLY_ABLATIONS = ("no-map-image", "no-json")
 ALL_ABLATIONS = ("full", "no-signs-people", "no-map-image", "no-json", "closest", "random")
 
-#: The paper's failure categories (Table 3) plus timeout.
-FAILURE_CAUSES = (
-    "incorrect detection",
-    "detection missed",
-    "reasoning failure",
-    "incorrect human info",
-    "mapping failure",
-    "planner/controller failure",
-    "timeout",
-)
 
 
 class SuiteError(ValueError):

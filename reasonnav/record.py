@@ -51,6 +51,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from reasonnav.errors import UserError
+from reasonnav.types import matrix_to_quaternion
 
 #: The topics a recording has and their ROS 2 message types.
 TOPICS: dict[str, str] = {
@@ -207,21 +208,8 @@ def _quat_yaw(yaw: float) -> Any:
 
 
 def _quat_matrix(R: np.ndarray) -> Any:
-    """Quaternion of a 3x3 rotation matrix (Shepperd's method)."""
-    m = R
-    tr = float(m[0, 0] + m[1, 1] + m[2, 2])
-    if tr > 0:
-        s = math.sqrt(tr + 1.0) * 2
-        w, x, y, z = 0.25 * s, (m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s
-    elif m[0, 0] > m[1, 1] and m[0, 0] > m[2, 2]:
-        s = math.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2]) * 2
-        w, x, y, z = (m[2, 1] - m[1, 2]) / s, 0.25 * s, (m[0, 1] + m[1, 0]) / s, (m[0, 2] + m[2, 0]) / s
-    elif m[1, 1] > m[2, 2]:
-        s = math.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2]) * 2
-        w, x, y, z = (m[0, 2] - m[2, 0]) / s, (m[0, 1] + m[1, 0]) / s, 0.25 * s, (m[1, 2] + m[2, 1]) / s
-    else:
-        s = math.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1]) * 2
-        w, x, y, z = (m[1, 0] - m[0, 1]) / s, (m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, 0.25 * s
+    """Quaternion message of a 3x3 rotation matrix."""
+    x, y, z, w = matrix_to_quaternion(R)
     return typestore().types["geometry_msgs/msg/Quaternion"](x=float(x), y=float(y), z=float(z), w=float(w))
 
 
