@@ -15,6 +15,18 @@ from typing import Any
 
 from reasonnav.types import Pose2D, wrap_angle
 
+#: RGB (0-1) per landmark category for markers (the bag's and the ROS agent's /landmarks); one
+#: table so that a recording and a live robot colour the same landmark the same way.
+MARKER_COLORS: dict[str, tuple[float, float, float]] = {
+    "door": (0.1, 0.4, 1.0),
+    "sign": (1.0, 0.55, 0.0),
+    "person": (0.1, 0.8, 0.2),
+    "elevator": (0.7, 0.2, 0.9),
+    "frontier": (0.9, 0.9, 0.1),
+    "room_label": (0.3, 0.8, 1.0),
+    "button_panel": (0.9, 0.2, 0.5),
+}
+
 FRONTIER = "frontier"
 DOOR = "door"
 SIGN = "sign"

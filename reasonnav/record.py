@@ -51,6 +51,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from reasonnav.errors import UserError
+from reasonnav.perception.landmarks import MARKER_COLORS
 from reasonnav.types import matrix_to_quaternion
 
 #: The topics a recording has and their ROS 2 message types.
@@ -75,15 +76,8 @@ TOPICS: dict[str, str] = {
 #: ``--record`` choices: nothing, a bag always, or a bag kept only when the episode failed.
 RECORD_MODES = ("none", "bag", "failures")
 
-#: RGBA per landmark category on /landmarks (visited ones are drawn grey).
-CATEGORY_COLORS: dict[str, tuple[float, float, float]] = {
-    "door": (0.85, 0.45, 0.1),
-    "sign": (0.1, 0.6, 0.95),
-    "person": (0.2, 0.8, 0.2),
-    "elevator": (0.7, 0.3, 0.9),
-    "frontier": (0.95, 0.85, 0.1),
-    "room_label": (0.9, 0.9, 0.9),
-}
+#: RGB per landmark category on /landmarks (visited ones are drawn grey): the ROS agent's colours.
+CATEGORY_COLORS = MARKER_COLORS
 
 
 class RecordError(UserError, ValueError):

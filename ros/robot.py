@@ -53,6 +53,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from reasonnav.perception.landmarks import MARKER_COLORS
 from reasonnav.ros import convert
 from reasonnav.ros.env import ensure_init
 from reasonnav.types import CameraFrame, LaserScan, NavState, NavStatus, OccupancyGrid, Pose2D, wrap_angle
@@ -216,15 +217,7 @@ def _qos(kind: str) -> Any:
                       durability=DurabilityPolicy.VOLATILE)
 
 
-_CATEGORY_COLOURS: dict[str, tuple[float, float, float]] = {
-    "door": (0.1, 0.4, 1.0),
-    "sign": (1.0, 0.55, 0.0),
-    "person": (0.1, 0.8, 0.2),
-    "elevator": (0.7, 0.2, 0.9),
-    "frontier": (0.9, 0.9, 0.1),
-    "room_label": (0.3, 0.8, 1.0),
-    "button_panel": (0.9, 0.2, 0.5),
-}
+_CATEGORY_COLOURS = MARKER_COLORS
 
 
 class RosRobot:
