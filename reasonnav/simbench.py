@@ -276,7 +276,7 @@ def _cases(args: argparse.Namespace) -> list[dict[str, Any]]:
 
 
 def _big_goal(case: dict[str, Any]) -> dict[str, Any]:
-    """Pick the generated building's goal: the room farthest along its numbering (robot is not told where)."""
+    """Pick the generated building's goal: the middle room of its list (the robot is not told where it is)."""
     from reasonnav.sim.generator import generate
 
     plan = generate(**case["generate"])
