@@ -94,6 +94,8 @@ class Task:
         seed: episode seed.
         realism: ``easy`` or ``paper`` (:mod:`reasonnav.realism`); a task's own ``realism:`` wins over
             the suite's top-level ``realism:``.
+        slam: the robot's own SLAM estimates pose and map (``SimConfig.slam``; ``bench episodes --slam``).
+        odometry_noise: the simulated odometry preset (``SimConfig.odometry_noise``; ``--odometry-noise``).
     """
 
     id: str
@@ -103,6 +105,8 @@ class Task:
     time_limit: float = 900.0
     seed: int = 0
     realism: str = "easy"
+    slam: bool = False
+    odometry_noise: str = "default"
 
 
 @dataclass
@@ -334,6 +338,9 @@ class EpisodeRecord:
     sim_cpu: float = 0.0
     frames_rendered: int = 0
     frames_reused: int = 0
+    # Pose estimate: the robot's own SLAM or raw odometry, and the odometry noise preset.
+    slam: bool = False
+    odometry_noise: str = "default"
 
 
 def _backend_for(ablation: str, backend: str) -> str:
@@ -394,6 +401,10 @@ def episode_fingerprint(task: Task, ablation: str, backend: str, world: str,
     spec = {"goal": task.goal, "start": task.start, "time_limit": float(task.time_limit), "seed": int(task.seed)}
     if task.realism != "easy":  # easy results stored before the field existed stay current
         spec["realism"] = task.realism
+    if task.slam:  # likewise: results without SLAM at default noise keep their fingerprint
+        spec["slam"] = True
+    if task.odometry_noise != "default":
+        spec["odometry_noise"] = task.odometry_noise
     eff = _backend_for(ablation, backend)
     settings: dict[str, Any] = {"backend": eff, "decision_latency": decision_latency}
     if eff == "openai":
@@ -463,6 +474,13 @@ def run_one(task: Task, ablation: str, backend: str, out_dir: Path, suite_name: 
         record="failures",  # a ROS 2 bag of every failed episode (reasonnav.record)
         realism=task.realism,
     )
+    sim: dict[str, Any] = {}
+    if task.slam:
+        sim["slam"] = True
+    if task.odometry_noise != "default":
+        sim["odometry_noise"] = task.odometry_noise
+    if sim:
+        kwargs["sim"] = sim
     if task.start:
         from reasonnav.sim.floorplan import Start
 
@@ -498,6 +516,8 @@ def run_one(task: Task, ablation: str, backend: str, out_dir: Path, suite_name: 
         sim_cpu=float(getattr(res, "sim_cpu_ratio", 0.0) or 0.0),
         frames_rendered=int((getattr(res, "render_stats", {}) or {}).get("rendered", 0)),
         frames_reused=int((getattr(res, "render_stats", {}) or {}).get("reused", 0)),
+        slam=task.slam,
+        odometry_noise=task.odometry_noise,
     )
     atomic_write(ep_dir / "result.json", json.dumps(asdict(rec), indent=1))
     error = ep_dir / "error.txt"
@@ -1215,6 +1235,10 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--tasks", help="comma-separated task ids to run (default: all)")
     p.add_argument("--realism", choices=["easy", "paper"], help="run every task in this realism preset (default: "
                    "each task's own realism: field, else easy; see docs/benchmark.md)")
+    p.add_argument("--slam", action="store_true", help="every task with the robot's own SLAM estimating pose and map "
+                   "(`reasonnav run --slam`; part of each result's fingerprint)")
+    p.add_argument("--odometry-noise", default="default", choices=["default", "harsh"],
+                   help="simulated odometry noise preset for every task (`reasonnav run --odometry-noise`)")
     p.add_argument("--no-plots", action="store_true", help="skip matplotlib plots")
     args = p.parse_args(argv)
     from reasonnav.errors import ArgumentError, TaskIdError, brief
@@ -1233,6 +1257,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.realism:
         for t in suite.tasks:
             t.realism = args.realism
+    for t in suite.tasks:
+        t.slam, t.odometry_noise = bool(args.slam), args.odometry_noise
     out = Path(args.out or f"runs/bench/{suite.name}-{args.backend}")
     if out.exists() and not out.is_dir():
         from reasonnav.errors import OutputPathError
