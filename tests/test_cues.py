@@ -119,3 +119,31 @@ def test_department_cue_links_a_department_sign_to_the_goal():
     # Without the directory's note the department sign says nothing about the goal.
     d = SymbolicReasoner().choose("Room 214", Snapshot(lms[1:], robot=Pose2D(1.0, 1.2), floor=2))
     assert "Radiology" not in d.reasoning
+
+
+def test_floor_series_and_department_cues_as_evidence():
+    import math as _m
+
+    from reasonnav.vlm.cues import CueContext
+    from reasonnav.vlm.cues.floor import FloorCue
+    from reasonnav.vlm.cues.series import SeriesCue
+
+    lms = wing_a_corridor() + [elevator_sign_lm(9, 0.0, "West")]
+    robot = Pose2D(6.0, 1.2)
+    cands = [i for i, lm in enumerate(lms) if not lm.visited]
+    ctx = CueContext("B214", parse_label("B214"), lms, robot, 1, 2, None,
+                     lambda xy: _m.hypot(xy[0] - robot.x, xy[1] - robot.y), cands)
+    (wing,) = SeriesCue().observe(ctx)
+    assert wing.ruled_out == {2, 3, 5} and wing.field is not None and "another series" in wing.text
+    floor_ev, sign_ev = FloorCue().observe(ctx)
+    assert floor_ev.kind == "floor" and floor_ev.ruled_out == {2, 3, 5} and floor_ev.data["elevators"] == []
+    assert sign_ev.kind == "elevator_sign" and sign_ev.landmark == 6
+    # Same floor: the floor cue says nothing.
+    ctx.target_floor = 1
+    assert FloorCue().observe(ctx) == []
+
+
+def test_the_reasoning_lists_the_cues_that_moved_the_decision():
+    lms = wing_a_corridor()
+    d = SymbolicReasoner().choose("Room B214", Snapshot(lms, robot=Pose2D(6.0, 1.2), floor=2))
+    assert d.cues[0] == "series" and "Cues: series (trust 0.8" in d.reasoning

@@ -326,13 +326,3 @@ def test_a_door_seen_again_beside_a_read_one_is_not_read_twice():
     d = SymbolicReasoner().choose("Room 3005", Snapshot(lms, robot=Pose2D(10.0, 1.2), floor=3))
     assert d.index == 2
 
-
-def test_a_prediction_on_a_wall_line_counts_as_checked_once_the_corridor_in_front_is_seen():
-    # The map: a corridor y in [0, 2.4) seen free for x < 40, walls unknown behind their faces.
-    data = np.full((80, 1000), -1, np.int8)  # 50 m x 4 m, origin (0, -0.8)
-    data[16:64, :800] = 0
-    grid = OccupancyGrid(data=data, resolution=0.05, origin=(0.0, -0.8))
-    r = SymbolicReasoner()
-    r.set_context(grid=grid, robot=Pose2D(5.0, 1.2))
-    assert r._checked((30.0, 2.6), Pose2D(5.0, 1.2))  # in front: seen
-    assert not r._checked((45.0, 2.6), Pose2D(5.0, 1.2))  # beyond the seen part

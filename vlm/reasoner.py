@@ -1,28 +1,40 @@
 """Symbolic landmark chooser for the offline backend (the job of prompt 1 without a VLM).
 
 It reasons over the same structured snapshot the VLM sees as JSON, plus landmark positions and
-the robot's own occupancy map (path distances), in the order the paper's prompt asks for:
+the robot's own occupancy map (path distances), in two layers:
 
-1. **Elevator** when the target's floor differs from the current floor.
-2. **Signs** ("If directions are available in the json, follow those directions. This will take
-   precedence"): of the visited signs whose rows list the target (a range like ``3026-3040`` or the
-   number itself), a sign that points at another such sign is superseded by it (the robot got there
-   by following it); the nearest remaining sign gives the direction. Until a sign has told the way,
-   an unread sign nearby is read first; while following one, an unread sign further along (at the
-   next junction) is read.
-3. **Door-number patterns** ("following ascending/descending door number patterns ... skip doors"):
-   two read doors on the same wall give a gradient per metre; the spot where the target should be
-   is extrapolated (at most 40 m) and the unvisited door or frontier nearest it is chosen. A spot
-   the robot has already looked at with nothing left near it is a failed prediction and is dropped.
-4. **People's notes** ("go North ...", "about 20 m"): a note with distances puts the target at a
-   spot (it sharpens a sign's direction); a vague note ("Go South") gives a direction only when no
-   sign does. With neither, read door numbers on one wall still give the way along it.
-5. **Following a direction** along the corridor, as a person does: read a door to see where the
-   numbering is; while the numbers are outside the target's range (the sign row's, or within 4 of
-   the target), skip ahead up to 12 m along the corridor; inside the range, read the doors one by one.
-6. **Ask** an unvisited person nearby (or read an unvisited sign nearby) when nothing is known.
-7. Otherwise the **nearest** unvisited door or frontier by path distance on the occupancy grid when
-   one is given (Euclidean otherwise).
+**Evidence.** Every registered cue model (:mod:`reasonnav.vlm.cues`: ``sign``, ``department``,
+``gradient`` (numbering along a wall), ``series`` (prefix / wing), ``note``, ``floor``,
+``directory``, ``visited`` (already looked here), and any a user registers) turns the snapshot into
+:class:`reasonnav.vlm.cues.Evidence`, each with a trust weight (a sign outranks a person's note).
+Every piece with a field is added to one goal-likelihood map over the robot's map and beyond its
+frontiers (:class:`reasonnav.vlm.belief.BeliefMap`), which is drawn into the decision picture;
+the decision's reasoning lists the cues that moved it.
+
+**Decision.** The evidence is taken in the order of trust the paper's prompt asks for:
+
+1. **Directory** for a staff-name goal (the room number is one lookup away).
+2. **Floor**: an elevator when the goal's floor differs from the current floor; with none seen, a
+   sign row naming the elevator, an unread sign, a person, or a frontier (the doors here cannot
+   be the goal).
+3. **Series**: unread doors among read doors of another wing's series are left out.
+4. **Signs** ("follow those directions. This will take precedence"): the sign row listing the goal
+   (or naming its department) gives a cone; until a sign has told the way an unread sign nearby is
+   read first; while following one, an unread sign further along is read.
+5. **Door-number spots** ("following ascending/descending door number patterns ... skip doors"):
+   the unvisited door or frontier nearest a predicted spot; a spot already looked at with nothing
+   left near it is dropped.
+6. **People's notes**: a note with distances puts the goal at a spot (it sharpens a sign's
+   direction); a vague note gives a direction only when no sign does.
+7. **Numbering direction** along a wall when no sign or note gives one.
+8. **Following a direction** along the corridor: read a door to see where the numbering is; while
+   the numbers are outside the goal's range (the sign row's, or within 4 of the goal), skip ahead
+   up to 12 m; inside the range, read the doors one by one.
+9. **Nothing known** (no cue gave a direction or a spot): the landmark with the best expected
+   progress per metre on the belief; when the belief is flat, the one whose reading would narrow
+   it most per metre: a person (asked even when far: "ask people seen at a distance before
+   crawling"), an unread sign, or a long frontier (it rules out the most of the building), before
+   the nearest door.
 
 It never chooses a visited landmark, nor a second landmark for a door already read.
 """
@@ -30,39 +42,43 @@ It never chooses a visited landmark, nor a second landmark for a door already re
 from __future__ import annotations
 
 import math
-import re
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from reasonnav.labels import RoomLabel, parse_label, row_covers, row_span
+from reasonnav.labels import RoomLabel, parse_label, row_covers
 from reasonnav.perception.landmarks import (
-    CARDINALS,
     DOOR,
     ELEVATOR,
     FRONTIER,
     PERSON,
     SIGN,
-    Landmark,
     Snapshot,
-    cardinal_to_yaw,
 )
-from reasonnav.types import OccupancyGrid, Pose2D, wrap_angle
-from reasonnav.vlm.cues.department import goal_department, names_department
-from reasonnav.vlm.cues.floor import elevator_sign
-from reasonnav.vlm.cues.series import series_evidence
+from reasonnav.types import OccupancyGrid, Pose2D
+from reasonnav.vlm.belief import BeliefMap
+from reasonnav.vlm.cues import Cue, CueContext, Evidence, Heading, default_cues, in_cone, read_doors
+from reasonnav.vlm.cues.directory import DIRECTORY
+from reasonnav.vlm.cues.note import NoteLeg, note_is_informative, note_spot, parse_note_legs
+from reasonnav.vlm.cues.visited import checked, seen_again
 
-DIRECTORY = "directory"
-"""The staff directory's landmark category (registered by reasonnav.skills.directory)."""
+__all__ = [
+    "DIRECTORY",
+    "Decision",
+    "NoteLeg",
+    "PathDistances",
+    "ReasonerError",
+    "RoomNumber",
+    "SymbolicReasoner",
+    "note_is_informative",
+    "parse_note_legs",
+    "parse_room_number",
+    "text_mentions",
+]
 
 
 class ReasonerError(ValueError):
     """The reasoner cannot choose (no unvisited landmark, or a bad target)."""
-
-
-# ----------------------------------------------------------------------------------------------
-# Target numbers and sign ranges
-# ----------------------------------------------------------------------------------------------
 
 
 # One parser for every label format (``N117``, ``B-219``, ``1-101``, ``3.027``, ``3027A``,
@@ -70,77 +86,6 @@ class ReasonerError(ValueError):
 RoomNumber = RoomLabel
 parse_room_number = parse_label
 text_mentions = row_covers
-
-
-# ----------------------------------------------------------------------------------------------
-# Notes in cardinal directions
-# ----------------------------------------------------------------------------------------------
-
-_CARDINAL_WORDS: dict[str, str] = {
-    "north-east": "North-East",
-    "northeast": "North-East",
-    "north east": "North-East",
-    "north-west": "North-West",
-    "northwest": "North-West",
-    "north west": "North-West",
-    "south-east": "South-East",
-    "southeast": "South-East",
-    "south east": "South-East",
-    "south-west": "South-West",
-    "southwest": "South-West",
-    "south west": "South-West",
-    "north": "North",
-    "south": "South",
-    "east": "East",
-    "west": "West",
-}
-_CARD_RE = re.compile(
-    r"\b(" + "|".join(sorted((re.escape(k) for k in _CARDINAL_WORDS), key=len, reverse=True)) + r")(?:ward|wards)?\b",
-    re.IGNORECASE,
-)
-_DIST_RE = re.compile(r"(\d+(?:\.\d+)?)\s*(?:m\b|meters?\b|metres?\b)", re.IGNORECASE)
-_SIDE_RE = re.compile(r"\bon the (north|south|east|west)(?:ern)? side\b", re.IGNORECASE)
-
-
-@dataclass
-class NoteLeg:
-    """One leg of a route in a note: a cardinal direction and, when said, a distance (metres)."""
-
-    cardinal: str
-    distance: float | None
-
-
-def parse_note_legs(note: str) -> list[NoteLeg]:
-    """Route legs in a note, e.g. "Go West about 20 m, then North" -> [West 20, North ?].
-
-    Cardinals that only name a side ("the second door on the East side") are not legs.
-    """
-    if not note:
-        return []
-    text = _SIDE_RE.sub(" ", str(note))
-    legs: list[NoteLeg] = []
-    matches = list(_CARD_RE.finditer(text))
-    for i, m in enumerate(matches):
-        cardinal = _CARDINAL_WORDS[m.group(1).lower().replace("  ", " ")]
-        end = matches[i + 1].start() if i + 1 < len(matches) else len(text)
-        # A distance belongs to the leg whose cardinal it follows, or precedes within the clause.
-        seg_after = text[m.end() : end]
-        start_before = matches[i - 1].end() if i > 0 else 0
-        seg_before = text[start_before : m.start()]
-        d = _DIST_RE.search(seg_after.split(",")[0].split(";")[0].split(" then ")[0])
-        if d is None:
-            tail = re.split(r"[,;.]|\bthen\b", seg_before)[-1]
-            d = _DIST_RE.search(tail)
-        legs.append(NoteLeg(cardinal, float(d.group(1)) if d else None))
-    return legs
-
-
-def note_is_informative(note: str) -> bool:
-    """False for empty notes and "no information gained" notes."""
-    if not note:
-        return False
-    low = str(note).lower()
-    return not ("no information" in low or "no info" in low or "don't know" in low or "do not know" in low)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -231,77 +176,25 @@ class PathDistances:
 
 @dataclass
 class Decision:
-    """The reasoner's answer: the chosen snapshot index and the reasoning sentence."""
+    """The reasoner's answer.
+
+    Attributes:
+        index: the chosen snapshot index.
+        reasoning: the reasoning sentence (ends with ``Chosen landmark: [index]``).
+        rule: which step of the decision chose (``sign``, ``gradient``, ``nearest`` ...).
+        cues: names of the cues whose evidence moved the decision (used by it or moved the belief).
+        belief: the goal-likelihood map the evidence built.
+    """
 
     index: int
     reasoning: str
     rule: str
-
-
-@dataclass
-class _Heading:
-    """A direction to follow: from a sign (with the row's number range) or from a person's note."""
-
-    origin: tuple[float, float]
-    yaw: float
-    source: str
-    span: tuple[int, int] | None
-    what: str
-
-    def progress(self, xy: tuple[float, float]) -> float:
-        """Metres along the direction from its origin."""
-        return (xy[0] - self.origin[0]) * math.cos(self.yaw) + (xy[1] - self.origin[1]) * math.sin(self.yaw)
-
-    def lateral(self, xy: tuple[float, float]) -> float:
-        """Metres off the line through the origin along the direction."""
-        return abs(-(xy[0] - self.origin[0]) * math.sin(self.yaw) + (xy[1] - self.origin[1]) * math.cos(self.yaw))
-
-
-def _bearing(a: tuple[float, float], b: tuple[float, float]) -> float:
-    return math.atan2(b[1] - a[1], b[0] - a[0])
-
-
-def _in_cone(
-    origin: tuple[float, float], yaw: float, xy: tuple[float, float], half_angle: float, min_dist: float = 0.3
-) -> bool:
-    if math.hypot(xy[0] - origin[0], xy[1] - origin[1]) < min_dist:
-        return False
-    return abs(wrap_angle(_bearing(origin, xy) - yaw)) <= half_angle
-
-
-def _same_wall(a: Landmark, b: Landmark, max_offset: float = 1.0) -> bool:
-    """Whether two doors sit on the same wall: parallel normals and side by side along the wall.
-
-    Doors facing each other across a corridor (odd / even sides) carry interleaved numbers, and a
-    "gradient" between them points across the corridor, not along it.
-    """
-    if a.normal is None or b.normal is None:
-        return True
-    if abs(wrap_angle(a.normal - b.normal)) > math.radians(30.0):
-        return False
-    dx, dy = b.xy[0] - a.xy[0], b.xy[1] - a.xy[1]
-    return abs(dx * math.cos(a.normal) + dy * math.sin(a.normal)) <= max_offset
-
-
-def _door_number(lm: Landmark) -> RoomNumber | None:
-    label = lm.info.get("label")
-    if label in (None, "", -1, -2, "-1", "-2"):
-        return None
-    return parse_room_number(str(label))
-
-
-def _read_doors(lms: list[Landmark], series: tuple[str, str] | None) -> list[tuple[Landmark, RoomNumber]]:
-    """Visited doors with a readable label (of ``series`` unless it is None), with their labels."""
-    out = []
-    for lm in lms:
-        n = _door_number(lm) if lm.category == DOOR and lm.visited else None
-        if n is not None and (series is None or n.series == series):
-            out.append((lm, n))
-    return out
+    cues: list[str] = field(default_factory=list)
+    belief: BeliefMap | None = None
 
 
 class SymbolicReasoner:
-    """Chooses the next landmark from a snapshot (see the module docstring for the rules).
+    """Chooses the next landmark from a snapshot (see the module docstring for the steps).
 
     Args:
         ask_radius: metres; an unvisited person this close is asked when nothing is known.
@@ -309,7 +202,7 @@ class SymbolicReasoner:
         sign_cone: half-angle (radians) of the cone around a sign row's direction.
         note_cone: half-angle (radians) of the cone around a note's first direction.
         max_extrapolation: metres; a target predicted farther than this along a corridor's numbering is
-            taken as not on that corridor (the rule does not apply).
+            taken as not on that corridor (the ``gradient`` cue gives no spot).
         min_gradient: numbers per metre below which two doors give no usable pattern.
         max_gradient: numbers per metre above which two doors are not one run of numbers.
         spot_radius: metres; a predicted spot the robot has checked (been near, or mapped) with no
@@ -322,6 +215,9 @@ class SymbolicReasoner:
         max_step: metres; the farthest step when skipping doors.
         read_step: metres; the farthest step while reading doors and none is in reach.
         same_door: metres; an unvisited door this close to a read one is taken as the same door.
+        cues: the cue models to run; every registered cue (:func:`reasonnav.vlm.cues.default_cues`)
+            when None.
+        trust: trust overrides by cue name (for the default cues).
     """
 
     def __init__(
@@ -341,14 +237,13 @@ class SymbolicReasoner:
         max_step: float = 12.0,
         read_step: float = 6.0,
         same_door: float = 1.2,
+        cues: list[Cue] | None = None,
+        trust: dict[str, float] | None = None,
     ) -> None:
         self.ask_radius = ask_radius
         self.sign_radius = sign_radius
         self.sign_cone = sign_cone
         self.note_cone = note_cone
-        self.max_extrapolation = max_extrapolation
-        self.min_gradient = min_gradient
-        self.max_gradient = max_gradient
         self.spot_radius = spot_radius
         self.note_spot_radius = note_spot_radius
         self.corridor_band = corridor_band
@@ -357,9 +252,17 @@ class SymbolicReasoner:
         self.max_step = max_step
         self.read_step = read_step
         self.same_door = same_door
+        gradient = {
+            "min_gradient": min_gradient,
+            "max_gradient": max_gradient,
+            "max_extrapolation": max_extrapolation,
+            "recalibrate": recalibrate,
+        }
+        self.cues: list[Cue] = cues if cues is not None else default_cues(trust, {"gradient": gradient})
         self._grid: OccupancyGrid | None = None
         self._robot: Pose2D | None = None
         self._target_floor: int | None = None
+        self.last_belief: BeliefMap | None = None
 
     def set_context(
         self, grid: OccupancyGrid | None = None, robot: Pose2D | None = None, target_floor: int | None = None
@@ -388,9 +291,8 @@ class SymbolicReasoner:
 
         return dist
 
-    # -- main --------------------------------------------------------------------------------
-    def choose(self, target: str, snapshot: Snapshot) -> Decision:
-        """Pick an unvisited landmark index of ``snapshot`` for ``target``.
+    def observe(self, target: str, snapshot: Snapshot) -> tuple[CueContext, list[Evidence], BeliefMap]:
+        """Run every cue on the snapshot and build the belief (the decision's first layer).
 
         Raises:
             ReasonerError: the snapshot has no unvisited landmark.
@@ -399,106 +301,142 @@ class SymbolicReasoner:
         unvisited = [i for i, lm in enumerate(lms) if not lm.visited]
         # A door seen again from another angle can come back as a second landmark beside the one
         # already read: do not read the same door twice.
-        read_doors = [lm.xy for lm, _ in _read_doors(lms, None)]
-        again = [
-            i for i in unvisited
-            if lms[i].category == DOOR and any(math.dist(lms[i].xy, xy) <= self.same_door for xy in read_doors)
-        ]
+        again = seen_again(lms, unvisited, self.same_door)
         if len(again) < len(unvisited):
             unvisited = [i for i in unvisited if i not in again]
         if not unvisited:
             raise ReasonerError("no unvisited landmark to choose: every landmark in the snapshot is visited")
         robot = self._robot or snapshot.robot
-        dist = self._distance_fn(robot)
         goal = parse_room_number(target)
-        name = str(target).strip()
+        target_floor = self._target_floor if self._target_floor is not None else (goal.floor if goal else None)
+        ctx = CueContext(
+            target=str(target),
+            goal=goal,
+            lms=lms,
+            robot=robot,
+            floor=snapshot.floor,
+            target_floor=target_floor,
+            grid=self._grid,
+            dist=self._distance_fn(robot),
+            candidates=unvisited,
+        )
+        evidence = [ev for cue in self.cues for ev in cue.observe(ctx)]
+        belief = BeliefMap.for_snapshot(lms, robot, self._grid)
+        for ev in evidence:
+            belief.add(ev)
+        return ctx, evidence, belief
+
+    # -- main --------------------------------------------------------------------------------
+    def choose(self, target: str, snapshot: Snapshot) -> Decision:
+        """Pick an unvisited landmark index of ``snapshot`` for ``target``.
+
+        Raises:
+            ReasonerError: the snapshot has no unvisited landmark.
+        """
+        ctx, evidence, belief = self.observe(target, snapshot)
+        used: list[Evidence] = []
+        decision = self._decide(ctx, evidence, belief, used)
+        names = list(dict.fromkeys([ev.cue for ev in used] + [c.cue for c in belief.moved_by()]))
+        decision.cues = names
+        decision.belief = belief
+        self.last_belief = belief
+        tail = f"Chosen landmark: [{decision.index}]"
+        if names and decision.reasoning.endswith(tail):
+            moved = {c.cue: c.moved for c in belief.moved_by()}
+            listed = ", ".join(
+                f"{n} (trust {next(c.trust for c in self.cues if c.name == n):.1f}"
+                + (f", moved the belief {moved[n]:.2f})" if n in moved else ")")
+                for n in names
+                if any(c.name == n for c in self.cues)
+            )
+            if listed:
+                decision.reasoning = decision.reasoning[: -len(tail)] + f"Cues: {listed}. " + tail
+        return decision
+
+    def _decide(self, ctx: CueContext, evidence: list[Evidence], belief: BeliefMap, used: list[Evidence]) -> Decision:
+        """The second layer: take the evidence in the order of trust (module docstring, steps 1-9)."""
+        lms, robot, goal, dist = ctx.lms, ctx.robot, ctx.goal, ctx.dist
+        unvisited = ctx.candidates
+        name = ctx.name
+
+        def first(kind: str) -> Evidence | None:
+            return next((ev for ev in evidence if ev.kind == kind), None)
 
         def nearest(idx: list[int]) -> int:
             return min(idx, key=lambda i: (dist(lms[i].xy), i))
 
-        # Candidates for directed search: doors, frontiers and signs (persons are asked by rule 5).
+        # Candidates for directed search: doors, frontiers and signs (persons are asked by step 9).
         movable = [i for i in unvisited if lms[i].category in (DOOR, FRONTIER, SIGN)]
         others = [i for i in unvisited if lms[i].category not in (PERSON, ELEVATOR)]
         base = movable or others or unvisited
 
-        # 0. A staff name with no room yet: the staff directory (a web page) gives the room at once.
-        if goal is None:
-            lookups = [i for i in unvisited if lms[i].category == DIRECTORY]
-            if lookups:
-                i = lookups[0]
-                return Decision(
-                    i,
-                    f"I am looking for {name}, a name, not a room; landmark {i} is the staff directory, so I look "
-                    f"the name up to learn the room number. Chosen landmark: [{i}]",
-                    "directory",
-                )
+        # 1. A staff name with no room yet: the staff directory (a web page) gives the room at once.
+        ev = first("directory")
+        if ev is not None:
+            used.append(ev)
+            i = ev.landmark
+            return Decision(
+                i,
+                f"I am looking for {name}, a name, not a room; landmark {i} is the staff directory, so I look "
+                f"the name up to learn the room number. Chosen landmark: [{i}]",
+                "directory",
+            )
 
-        # 1. Elevator to another floor.
-        target_floor = self._target_floor if self._target_floor is not None else (goal.floor if goal else None)
-        if target_floor is not None and goal is not None and target_floor != snapshot.floor:
-            elevators = [i for i in unvisited if lms[i].category == ELEVATOR]
+        # 2. Elevator to another floor.
+        ev = first("floor")
+        if ev is not None:
+            used.append(ev)
+            elevators = ev.data["elevators"]
             if elevators:
                 i = nearest(elevators)
                 return Decision(
                     i,
-                    f"I am looking for {name} on floor {target_floor} but I am on floor {snapshot.floor}; "
+                    f"I am looking for {name} on floor {ctx.target_floor} but I am on floor {ctx.floor}; "
                     f"landmark {i} is the nearest unvisited elevator. Chosen landmark: [{i}]",
                     "elevator",
                 )
-            # 1b. No elevator seen yet (floor cue): the doors here cannot be the goal; find one.
-            # (A snapshot's floor 0 is its default: the robot's floor was not given.)
-            if snapshot.floor != 0:
-                decision = self._find_elevator(name, target_floor, snapshot.floor, lms, unvisited, robot, dist)
+            # No elevator seen yet: the doors here cannot be the goal; find one. (A snapshot's
+            # floor 0 is its default: the robot's floor was not given.)
+            if ctx.floor != 0:
+                decision = self._find_elevator(ctx, first("elevator_sign"), used)
                 if decision is not None:
                     return decision
 
-        # Prefix / wing cue: unread doors among read doors of another series cannot hold the goal.
-        wing = series_evidence(goal, lms)
-        kept = [i for i in base if i not in wing.ruled_out]
-        left_wing = bool(wing.ruled_out) and bool(kept) and len(kept) < len(base)
-        if left_wing:
-            base = kept
-
+        # 3. Prefix / wing: unread doors among read doors of another series cannot hold the goal.
         reasons: list[str] = []
-        if left_wing:
-            reasons.append(
-                f"the doors read here are numbered {', '.join(wing.other_series)}, another series than {name}, "
-                f"so I leave the {len(wing.ruled_out)} unread door(s) among them"
-            )
+        wing = first("series")
+        if wing is not None:
+            kept = [i for i in base if i not in wing.ruled_out]
+            if kept and len(kept) < len(base):
+                base = kept
+                used.append(wing)
+                reasons.append(wing.text)
         pool = base
         rule = "nearest"
-        heading: _Heading | None = None
+        heading: Heading | None = None
 
         def decide(i: int, rule_name: str) -> Decision:
             text = f"I am looking for {name}. " + "; ".join(reasons) + f". Chosen landmark: [{i}]"
             return Decision(i, text, rule_name)
 
-        # 2. Signs listing the target.
-        if goal is not None:
-            sign_hit = self._sign_direction(goal, lms, robot)
-            # Department cue: no row lists the goal, but the directory named its department.
-            dept = goal_department(goal, lms) if sign_hit is None else None
-            if dept is not None:
-                sign_hit = self._sign_direction(goal, lms, robot, match=lambda t: names_department(t, dept))
-                if sign_hit is not None:
-                    reasons.append(f"the directory puts {name} in {dept}")
-            if sign_hit is not None:
-                sign_i, cardinal, text = sign_hit
-                origin = lms[sign_i].xy
-                yaw = cardinal_to_yaw(cardinal)
-                heading = _Heading(origin, yaw, "sign", row_span(text, goal), f"the {cardinal} from sign {sign_i}")
-                cone = [i for i in base if _in_cone(origin, yaw, lms[i].xy, self.sign_cone)]
-                if not cone:
-                    cone = [i for i in base if _in_cone(origin, yaw, lms[i].xy, math.pi / 2 - 1e-6)]
-                if cone:
-                    pool = cone
-                    rule = "sign"
-                    reasons.append(f"Sign {sign_i} lists {text} to the {cardinal}")
-                else:
-                    heading = None
-                    reasons.append(f"Sign {sign_i} lists {text} to the {cardinal} but nothing unvisited lies that way")
+        # 4. Signs listing the goal (or naming its department).
+        sign = first("sign")
+        if sign is not None:
+            heading = sign.heading
+            origin, yaw = heading.origin, heading.yaw
+            cone = [i for i in base if in_cone(origin, yaw, lms[i].xy, self.sign_cone)]
+            if not cone:
+                cone = [i for i in base if in_cone(origin, yaw, lms[i].xy, math.pi / 2 - 1e-6)]
+            used.append(sign)
+            if cone:
+                pool = cone
+                rule = "sign"
+                reasons.append(sign.text)
+            else:
+                heading = None
+                reasons.append(f"{sign.text} but nothing unvisited lies that way")
 
-        def read_nearby_sign(why: str, ahead_of: _Heading | None = None) -> Decision | None:
+        def read_nearby_sign(why: str, ahead_of: Heading | None = None) -> Decision | None:
             signs = [
                 i for i in unvisited if lms[i].category == SIGN and robot.distance_to(lms[i].xy) <= self.sign_radius
             ]
@@ -514,7 +452,7 @@ class SymbolicReasoner:
                 "read_sign",
             )
 
-        # 2b. No sign has told the way yet: read one nearby before following weaker cues (the paper's
+        # 4b. No sign has told the way yet: read one nearby before following weaker cues (the paper's
         # prompt: "going to directions signs to narrow down regions").
         if rule == "nearest":
             told = goal is not None and heading is not None
@@ -522,81 +460,76 @@ class SymbolicReasoner:
                 decision = read_nearby_sign("no sign has told me the way yet")
                 if decision is not None:
                     return decision
-        # 2c. Following a sign: a sign further along (at the next junction) refines the direction.
+        # 4c. Following a sign: a sign further along (at the next junction) refines the direction.
         elif heading is not None:
             decision = read_nearby_sign(f"I follow {heading.what}", ahead_of=heading)
             if decision is not None:
                 return decision
 
-        # 3. Door-number gradient (a prediction already checked on the ground is dropped).
-        if goal is not None:
-            for (px, py), (a, b), grad in self._gradient_spots(goal, lms, robot):
-                ranked = sorted(pool, key=lambda i: (math.hypot(lms[i].xy[0] - px, lms[i].xy[1] - py), i))
-                door_or_frontier = [i for i in ranked if lms[i].category in (DOOR, FRONTIER)] or ranked
-                if not door_or_frontier:
-                    break
-                i = door_or_frontier[0]
-                gap = math.hypot(lms[i].xy[0] - px, lms[i].xy[1] - py)
-                if gap > self.spot_radius and self._checked((px, py), robot):
-                    continue
-                reasons.append(
-                    f"doors {a} and {b} change by {abs(grad):.1f} per metre, so {name} should be near "
-                    f"({px:.1f}, {py:.1f}); landmark {i} is the unvisited {lms[i].category} closest to that spot"
-                )
-                return decide(i, "gradient")
+        # 5. Door-number spots (a prediction already checked on the ground is dropped).
+        for ev in (e for e in evidence if e.kind == "spot"):
+            px, py = ev.spot
+            ranked = sorted(pool, key=lambda i: (math.hypot(lms[i].xy[0] - px, lms[i].xy[1] - py), i))
+            door_or_frontier = [i for i in ranked if lms[i].category in (DOOR, FRONTIER)] or ranked
+            if not door_or_frontier:
+                break
+            i = door_or_frontier[0]
+            gap = math.hypot(lms[i].xy[0] - px, lms[i].xy[1] - py)
+            if gap > self.spot_radius and checked((px, py), robot, self._grid, self.spot_radius):
+                continue
+            used.append(ev)
+            reasons.append(f"{ev.text}; landmark {i} is the unvisited {lms[i].category} closest to that spot")
+            return decide(i, "gradient")
 
-        # 4. People's notes. A note with distances puts the target at a spot (sharpening a sign's
+        # 6. People's notes. A note with distances puts the goal at a spot (sharpening a sign's
         # direction); a vague note gives a direction only when no sign does ("signs take precedence").
-        if rule in ("nearest", "sign"):
-            note_hit = self._note_direction(lms)
-            if note_hit is not None:
-                person_i, legs, note = note_hit
-                origin = lms[person_i].xy
-                yaw = cardinal_to_yaw(legs[0].cardinal)
-                cone = [i for i in pool if _in_cone(origin, yaw, lms[i].xy, self.note_cone)]
-                if cone and legs[0].distance is not None:
-                    px, py = origin
-                    for leg in legs:
-                        d = leg.distance if leg.distance is not None else 5.0
-                        ly = cardinal_to_yaw(leg.cardinal)
-                        px, py = px + d * math.cos(ly), py + d * math.sin(ly)
-                    i = min(cone, key=lambda j: (math.hypot(lms[j].xy[0] - px, lms[j].xy[1] - py), j))
-                    gap = math.hypot(lms[i].xy[0] - px, lms[i].xy[1] - py)
-                    if gap <= self.note_spot_radius or not self._checked((px, py), robot):
-                        reasons.append(
-                            f"person {person_i} said: {note!r}, which puts the target near ({px:.1f}, {py:.1f}); "
-                            f"landmark {i} is the unvisited {lms[i].category} closest to that spot"
-                        )
-                        return decide(i, "note")
-                    reasons.append(f"person {person_i} said: {note!r}, but nothing is left near that spot")
-                elif cone and heading is None:
-                    heading = _Heading(origin, yaw, "note", None, f"the {legs[0].cardinal} from person {person_i}")
-                    if self._follow(heading, cone, lms, robot, goal, dist) is not None:
-                        pool = cone
-                        rule = "note"
-                        reasons.append(f"person {person_i} said: {note!r}, so I go {legs[0].cardinal} from them")
-                    else:
-                        heading = None
-                        reasons.append(f"person {person_i} said: {note!r}, and I have gone as far that way as I can")
+        note = first("note")
+        if rule in ("nearest", "sign") and note is not None:
+            legs = note.data["legs"]
+            origin, yaw = note.heading.origin, note.heading.yaw
+            cone = [i for i in pool if in_cone(origin, yaw, lms[i].xy, self.note_cone)]
+            if cone and note.spot is not None:
+                used.append(note)
+                px, py = note_spot(origin, legs)
+                i = min(cone, key=lambda j: (math.hypot(lms[j].xy[0] - px, lms[j].xy[1] - py), j))
+                gap = math.hypot(lms[i].xy[0] - px, lms[i].xy[1] - py)
+                if gap <= self.note_spot_radius or not checked((px, py), robot, self._grid, self.spot_radius):
+                    reasons.append(
+                        f"{note.text}, which puts the target near ({px:.1f}, {py:.1f}); "
+                        f"landmark {i} is the unvisited {lms[i].category} closest to that spot"
+                    )
+                    return decide(i, "note")
+                reasons.append(f"{note.text}, but nothing is left near that spot")
+            elif cone and heading is None:
+                used.append(note)
+                heading = note.heading
+                if self._follow(heading, cone, ctx) is not None:
+                    pool = cone
+                    rule = "note"
+                    reasons.append(f"{note.text}, so I go {legs[0].cardinal} from them")
+                else:
+                    heading = None
+                    reasons.append(f"{note.text}, and I have gone as far that way as I can")
 
-        # 4a. No sign or note: the door numbers themselves say which way along the corridor to go
-        # ("following ascending/descending door number patterns"), however far the target may be.
-        if heading is None and rule == "nearest" and goal is not None:
-            heading = self._numbering_heading(goal, lms, robot)
-            if heading is not None:
-                rule = "numbering"
-                reasons.append(f"the door numbers rise towards {name} along {heading.what}")
+        # 7. No sign or note: the door numbers themselves say which way along the corridor to go
+        # ("following ascending/descending door number patterns"), however far the goal may be.
+        numbering = first("numbering")
+        if heading is None and rule == "nearest" and numbering is not None:
+            used.append(numbering)
+            heading = numbering.heading
+            rule = "numbering"
+            reasons.append(numbering.text)
 
-        # 4b. Follow the direction along the corridor: read a door to see where the numbering is,
-        # skip ahead while the numbers are out of the target's range (the paper's "skip doors").
+        # 8. Follow the direction along the corridor: read a door to see where the numbering is,
+        # skip ahead while the numbers are out of the goal's range (the paper's "skip doors").
         if heading is not None:
-            hit = self._follow(heading, pool, lms, robot, goal, dist)
+            hit = self._follow(heading, pool, ctx)
             if hit is not None:
                 i, why = hit
                 reasons.append(why)
                 return decide(i, rule)
 
-        # 5. Nothing known: ask a person nearby, or read a sign nearby.
+        # 9. Nothing known: ask a person nearby, or read a sign nearby.
         if rule == "nearest":
             people = [
                 i for i in unvisited if lms[i].category == PERSON and robot.distance_to(lms[i].xy) <= self.ask_radius
@@ -613,7 +546,7 @@ class SymbolicReasoner:
             if decision is not None:
                 return decision
 
-        # 6. Nearest in the pool (doors / frontiers first).
+        # 10. Nearest in the pool (doors / frontiers first).
         preferred = [i for i in pool if lms[i].category in (DOOR, FRONTIER)] or pool
         i = nearest(preferred)
         what = "nearest unvisited " + lms[i].category
@@ -626,22 +559,15 @@ class SymbolicReasoner:
         reasons.append(tail)
         return decide(i, rule)
 
-    def _find_elevator(
-        self,
-        name: str,
-        target_floor: int,
-        floor: int,
-        lms: list[Landmark],
-        unvisited: list[int],
-        robot: Pose2D,
-        dist,
-    ) -> Decision | None:
+    def _find_elevator(self, ctx: CueContext, sign: Evidence | None, used: list[Evidence]) -> Decision | None:
         """The next step towards an elevator not seen yet: a sign's elevator row, a sign, a person, a frontier."""
-        head = f"I am looking for {name} on floor {target_floor} but I am on floor {floor} and have seen no elevator"
-        hit = elevator_sign(lms)
-        if hit is not None:
-            sign_i, cardinal = hit
-            heading = _Heading(lms[sign_i].xy, cardinal_to_yaw(cardinal), "sign", None, f"sign {sign_i}")
+        lms, robot, dist, unvisited = ctx.lms, ctx.robot, ctx.dist, ctx.candidates
+        head = (
+            f"I am looking for {ctx.name} on floor {ctx.target_floor} but I am on floor {ctx.floor} and have seen "
+            "no elevator"
+        )
+        if sign is not None:
+            heading = sign.heading
             rp = heading.progress((robot.x, robot.y))
             ahead = [
                 i
@@ -651,6 +577,7 @@ class SymbolicReasoner:
                 and heading.lateral(lms[i].xy) <= self.corridor_band
             ]
             if ahead:
+                used.append(sign)
                 within = [i for i in ahead if robot.distance_to(lms[i].xy) <= self.max_step]
                 if within:
                     i = max(within, key=lambda j: (heading.progress(lms[j].xy) - 0.5 * heading.lateral(lms[j].xy), -j))
@@ -658,8 +585,8 @@ class SymbolicReasoner:
                     i = min(ahead, key=lambda j: (heading.progress(lms[j].xy), j))
                 return Decision(
                     i,
-                    f"{head}; sign {sign_i} points to the elevator to the {cardinal}; landmark {i}, a "
-                    f"{lms[i].category}, is the furthest step that way. Chosen landmark: [{i}]",
+                    f"{head}; {sign.text}; landmark {i}, a {lms[i].category}, is the furthest step that way. "
+                    f"Chosen landmark: [{i}]",
                     "elevator_sign",
                 )
         signs = [i for i in unvisited if lms[i].category == SIGN and robot.distance_to(lms[i].xy) <= self.sign_radius]
@@ -684,40 +611,16 @@ class SymbolicReasoner:
             )
         return None
 
-    def _checked(self, spot: tuple[float, float], robot: Pose2D) -> bool:
-        """Whether a predicted spot has been looked at: the robot is near it or the map knows it."""
-        if robot.distance_to(spot) <= self.spot_radius:
-            return True
-        if self._grid is None:
-            return False
-        # Seen free space around it (a predicted door spot lies on a wall line, whose cells behind
-        # the face stay unknown: the corridor in front of it is what the robot has looked at).
-        g = self._grid
-        r0, c0 = g.world_to_cell(*spot)
-        n = int(math.ceil(1.5 / g.resolution))
-        rows, cols = g.shape
-        ra, rb, ca, cb = max(0, r0 - n), min(rows, r0 + n + 1), max(0, c0 - n), min(cols, c0 + n + 1)
-        if ra >= rb or ca >= cb:
-            return False
-        return bool(g.free_mask()[ra:rb, ca:cb].any())
-
-    def _follow(
-        self,
-        heading: _Heading,
-        pool: list[int],
-        lms: list[Landmark],
-        robot: Pose2D,
-        goal: RoomNumber | None,
-        dist,
-    ) -> tuple[int, str] | None:
+    def _follow(self, heading: Heading, pool: list[int], ctx: CueContext) -> tuple[int, str] | None:
         """The next door or frontier along a direction, or None when nothing lies ahead in it.
 
         Candidates are doors and frontiers ahead of the robot within ``corridor_band`` metres of the
         line from the direction's origin. With no door read within ``recalibrate`` metres, or the
-        nearest one read inside the target's range, the nearest door ahead is read; otherwise (the
-        numbers say the target is further on) the robot skips to the candidate that makes the most
+        nearest one read inside the goal's range, the nearest door ahead is read; otherwise (the
+        numbers say the goal is further on) the robot skips to the candidate that makes the most
         progress within ``max_step`` metres.
         """
+        lms, robot, goal, dist = ctx.lms, ctx.robot, ctx.goal, ctx.dist
         rp = heading.progress((robot.x, robot.y))
         ahead = [
             i
@@ -730,7 +633,7 @@ class SymbolicReasoner:
             return None
         read = [
             (robot.distance_to(lm.xy), n)
-            for lm, n in _read_doors(lms, goal.series if goal is not None else None)
+            for lm, n in read_doors(lms, goal.series if goal is not None else None)
             if robot.distance_to(lm.xy) <= self.recalibrate
         ]
         last = min(read, key=lambda t: t[0])[1] if read else None
@@ -757,133 +660,3 @@ class SymbolicReasoner:
         else:
             i = min(ahead, key=lambda j: (heading.progress(lms[j].xy), j))
         return i, why + f"; landmark {i}, a {lms[i].category}, is the furthest step along that way"
-
-    # -- rules -------------------------------------------------------------------------------
-    def _sign_direction(
-        self, goal: RoomNumber, lms: list[Landmark], robot: Pose2D, match=None
-    ) -> tuple[int, str, str] | None:
-        """(sign index, cardinal, row text) for the sign to follow now.
-
-        ``match(row_text)`` says whether a row leads to the goal (default: the row lists it).
-
-        Among visited signs whose rows list the goal, one that points at another of them (the next
-        junction's sign, which the robot reached by following it) is superseded by it; of the signs
-        left, the one nearest the robot is followed. This keeps the robot on the latest sign of a
-        chain instead of flipping between two signs as its distance to each changes.
-        """
-        hits: list[tuple[int, str, str]] = []
-        for i, lm in enumerate(lms):
-            if lm.category != SIGN or not lm.visited:
-                continue
-            directions = lm.info.get("directions") or {}
-            found = None
-            for cardinal in CARDINALS:
-                for text in directions.get(cardinal, []) or []:
-                    hit = match(text) if match is not None else text_mentions(text, goal)
-                    if found is None and hit:
-                        found = (i, cardinal, str(text))
-            if found is not None:
-                hits.append(found)
-        if not hits:
-            return None
-
-        def superseded(hit: tuple[int, str, str]) -> bool:
-            h = _Heading(lms[hit[0]].xy, cardinal_to_yaw(hit[1]), "sign", None, "")
-            for other, _, _ in hits:
-                xy = lms[other].xy
-                if other != hit[0] and h.progress(xy) > 1.0 and (
-                    h.lateral(xy) <= self.corridor_band or _in_cone(h.origin, h.yaw, xy, self.sign_cone)
-                ):
-                    return True
-            return False
-
-        current = [h for h in hits if not superseded(h)] or hits
-        return min(current, key=lambda h: (robot.distance_to(lms[h[0]].xy), h[0]))
-
-    def _wall_pair(
-        self, anchor: Landmark, an: RoomNumber, group: list[tuple[Landmark, RoomNumber]]
-    ) -> tuple[Landmark, RoomNumber, float] | None:
-        """The anchor's partner and their gradient (numbers per metre from anchor to partner).
-
-        The partner is the nearest other number of ``group`` on the anchor's wall, 1-25 m away;
-        None without one, or when the slope is implausible (doors 3-6 m apart differ by 1-2: a
-        "gradient" far off that is two zones, not a pattern).
-        """
-        partners = [
-            d for d in group
-            if d[1].number != an.number and 1.0 <= math.dist(d[0].xy, anchor.xy) <= 25.0 and _same_wall(anchor, d[0])
-        ]
-        if not partners:
-            return None
-        partner, pn = min(partners, key=lambda d: math.dist(d[0].xy, anchor.xy))
-        grad = (pn.number - an.number) / math.dist(partner.xy, anchor.xy)
-        if not self.min_gradient <= abs(grad) <= self.max_gradient:
-            return None
-        return partner, pn, grad
-
-    def _gradient_spots(
-        self, goal: RoomNumber, lms: list[Landmark], robot: Pose2D, max_anchors: int = 3
-    ) -> list[tuple[tuple[float, float], tuple[str, str], float]]:
-        """Predicted target spots from pairs of visited, numbered doors near the robot, best first.
-
-        An anchor is a numbered door near the robot (nearest first), paired by :meth:`_wall_pair`.
-        Doors with the target's parity are paired first (odd and even numbers are often on
-        opposite sides of a corridor). A pair that puts the target more than
-        ``max_extrapolation`` metres away gives no spot.
-        """
-        doors = _read_doors(lms, goal.series)
-        spots: list[tuple[tuple[float, float], tuple[str, str], float]] = []
-        seen: set[tuple[str, str]] = set()
-        same_parity = [d for d in doors if d[1].number % 2 == goal.number % 2]
-        for group in (same_parity, doors):
-            if len(group) < 2:
-                continue
-            for anchor, an in sorted(group, key=lambda d: robot.distance_to(d[0].xy))[:max_anchors]:
-                pair = self._wall_pair(anchor, an, group)
-                if pair is None:
-                    continue
-                partner, pn, grad = pair
-                key = tuple(sorted((anchor.id, partner.id)))
-                if key in seen:
-                    continue
-                seen.add(key)
-                sep = math.dist(partner.xy, anchor.xy)
-                ux, uy = (partner.xy[0] - anchor.xy[0]) / sep, (partner.xy[1] - anchor.xy[1]) / sep
-                along = (goal.number - an.number) / grad
-                if abs(along) > self.max_extrapolation:
-                    continue  # the target is not along this corridor's numbering
-                spots.append(((anchor.xy[0] + ux * along, anchor.xy[1] + uy * along), (str(an), str(pn)), grad))
-        return spots
-
-    def _numbering_heading(self, goal: RoomNumber, lms: list[Landmark], robot: Pose2D) -> _Heading | None:
-        """The way along a wall that read door numbers move towards the goal's.
-
-        Taken from the nearest same-wall pair (:meth:`_wall_pair`) of read doors near the robot;
-        None without one.
-        """
-        doors = [d for d in _read_doors(lms, goal.series) if robot.distance_to(d[0].xy) <= 2 * self.recalibrate]
-        for anchor, an in sorted(doors, key=lambda d: robot.distance_to(d[0].xy)):
-            pair = self._wall_pair(anchor, an, doors)
-            if pair is None:
-                continue
-            partner, pn, grad = pair
-            yaw = _bearing(anchor.xy, partner.xy)
-            if (goal.number - an.number) / grad < 0:
-                yaw = wrap_angle(yaw + math.pi)
-            return _Heading(anchor.xy, yaw, "numbering", None, f"the wall from door {an} past door {pn}")
-        return None
-
-    def _note_direction(self, lms: list[Landmark]) -> tuple[int, list[NoteLeg], str] | None:
-        """(person index, route legs, note) for the most recent informative note with a direction."""
-        found = None
-        for i, lm in enumerate(lms):
-            if lm.category != PERSON or not lm.visited:
-                continue
-            note = lm.info.get("note", "")
-            if not note_is_informative(note):
-                continue
-            legs = parse_note_legs(note)
-            if legs:
-                if found is None or lm.last_seen >= lms[found[0]].last_seen:
-                    found = (i, legs, str(note))
-        return found

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 from reasonnav.labels import RoomLabel, parse_label
 from reasonnav.perception.landmarks import DOOR, Landmark
+from reasonnav.vlm.cues import Cue, CueContext, Evidence, dip_field, register_cue
 
 
 @dataclass
@@ -82,3 +83,37 @@ def series_evidence(goal: RoomLabel | None, lms: list[Landmark], radius: float =
             out.add(i)
     examples = list(dict.fromkeys(str(lab) for _, lab in other))[:3]
     return SeriesEvidence(out, examples)
+
+
+@register_cue
+class SeriesCue(Cue):
+    """Prefix / wing: the unread doors among read doors of another series are ruled out.
+
+    Args:
+        trust: weight (0-1).
+        radius: metres around a read door within which its series is assumed to continue.
+    """
+
+    name = "series"
+    default_trust = 0.8
+
+    def __init__(self, trust: float | None = None, radius: float = 6.0) -> None:
+        super().__init__(trust)
+        self.radius = radius
+
+    def observe(self, ctx: CueContext) -> list[Evidence]:
+        """One ``series`` evidence naming the ruled-out doors, with a dip round them in the belief."""
+        ev = series_evidence(ctx.goal, ctx.lms, self.radius)
+        if not ev.ruled_out:
+            return []
+        points = [ctx.lms[i].xy for i in sorted(ev.ruled_out)]
+        return [
+            self.evidence(
+                "series",
+                f"the doors read here are numbered {', '.join(ev.other_series)}, another series than {ctx.name}, "
+                f"so I leave the {len(ev.ruled_out)} unread door(s) among them",
+                field=dip_field(points, 3.0),
+                ruled_out=set(ev.ruled_out),
+                data={"other_series": ev.other_series},
+            )
+        ]

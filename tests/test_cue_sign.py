@@ -1,0 +1,47 @@
+"""Sign-direction cue (vlm/cues/sign.py): the row listing the goal gives a heading and a cone."""
+
+from __future__ import annotations
+
+import math
+
+from reasonnav.labels import parse_label
+from reasonnav.perception.landmarks import DOOR, SIGN, Landmark, empty_directions
+from reasonnav.types import Pose2D
+from reasonnav.vlm.belief import BeliefMap
+from reasonnav.vlm.cues import CueContext
+from reasonnav.vlm.cues.sign import SignCue, sign_direction
+
+
+def ctx_for(lms, target="Room 3027", robot=Pose2D(0.0, -1.0)):
+    return CueContext(target, parse_label(target), lms, robot, 3, 3, None,
+                      lambda xy: math.hypot(xy[0] - robot.x, xy[1] - robot.y),
+                      [i for i, lm in enumerate(lms) if not lm.visited])
+
+
+def sign(i, x, y, **rows):
+    return Landmark(f"sign_{i}", SIGN, (x, y, 1.5), visited=True, info={"directions": {**empty_directions(), **rows}})
+
+
+def test_the_row_listing_the_goal_gives_a_heading_and_moves_the_belief_that_way():
+    lms = [sign(0, 0.0, 0.0, North=["3026-3040"], South=["3001-3025"]), Landmark("sign_u", SIGN, (5.0, 5.0, 1.5))]
+    evs = SignCue().observe(ctx_for(lms))
+    (ev,) = [e for e in evs if e.kind == "sign"]
+    assert ev.landmark == 0 and ev.heading.span == (3026, 3040)
+    assert abs(ev.heading.yaw - math.pi / 2) < 1e-9 and ev.trust == 0.9
+    assert "Sign 0 lists 3026-3040 to the North" == ev.text
+    (unread,) = [e for e in evs if e.kind == "unread_sign"]
+    assert unread.informative == {1: 0.9}
+    b = BeliefMap((-20, -20, 20, 20))
+    assert b.add(ev) > 0.1
+    assert b.mass_near((0.0, 15.0), 5.0) > 3 * b.mass_near((0.0, -15.0), 5.0)
+
+
+def test_no_row_for_the_goal_gives_no_heading():
+    lms = [sign(0, 0.0, 0.0, North=["3001-3012"]), Landmark("door_1", DOOR, (1.0, 1.0, 0.0))]
+    assert [e.kind for e in SignCue().observe(ctx_for(lms))] == []
+
+
+def test_a_sign_reached_by_following_another_supersedes_it():
+    lms = [sign(0, 0.0, 0.0, North=["3020-3040"]), sign(1, 0.0, 20.0, East=["3026-3030"])]
+    # Standing nearer the first sign, the robot still follows the second (it got there by the first).
+    assert sign_direction(parse_label("3027"), lms, Pose2D(0.0, 8.0))[:2] == (1, "East")

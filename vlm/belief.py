@@ -1,0 +1,181 @@
+"""The goal-likelihood map: one belief over where the goal is, to which every cue model adds evidence.
+
+The symbolic counterpart of VLFM's value map. A coarse grid (``cell`` metres, default 1 m) covers
+the robot's own occupancy map (or, without one, the landmarks) with a margin for what lies beyond
+its frontiers. It holds a log-likelihood per cell, starting flat; each piece of
+:class:`reasonnav.vlm.cues.Evidence` with a ``field`` adds ``trust * field`` to it. How far each
+piece moved the belief (total variation between the normalised map before and after) is kept, so
+a decision can say which cues moved it, and :meth:`BeliefMap.flatness` says when nothing has (the
+decision then prefers the landmark whose reading would narrow the belief most).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from reasonnav.perception.landmarks import Landmark
+    from reasonnav.types import OccupancyGrid, Pose2D
+    from reasonnav.vlm.cues import Evidence
+
+#: Above this flatness (1 - total variation from uniform) the belief is taken as flat: "nothing known".
+FLAT = 0.9
+
+
+@dataclass
+class Contribution:
+    """One piece of evidence added to the belief.
+
+    Attributes:
+        cue: the cue model's name.
+        kind: the evidence's kind.
+        trust: its weight.
+        text: its reasoning clause.
+        moved: total variation distance (0-1) between the belief before and after it.
+    """
+
+    cue: str
+    kind: str
+    trust: float
+    text: str
+    moved: float
+
+
+class BeliefMap:
+    """A goal-likelihood grid over the map frame.
+
+    Args:
+        bounds: (x_min, y_min, x_max, y_max) in metres, map frame.
+        cell: cell side in metres (grown so the grid stays under ``max_cells`` cells).
+        max_cells: the most cells the grid may have.
+    """
+
+    def __init__(self, bounds: tuple[float, float, float, float], cell: float = 1.0, max_cells: int = 12000) -> None:
+        x0, y0, x1, y1 = (float(v) for v in bounds)
+        if not (x1 > x0 and y1 > y0) or cell <= 0:
+            raise ValueError(f"BeliefMap: empty bounds {bounds!r} or cell {cell!r}")
+        w, h = x1 - x0, y1 - y0
+        cell = max(float(cell), math.sqrt(w * h / max_cells))
+        nx, ny = max(1, int(math.ceil(w / cell))), max(1, int(math.ceil(h / cell)))
+        self.cell = cell
+        self.origin = (x0, y0)
+        self.shape = (ny, nx)
+        xs = x0 + (np.arange(nx) + 0.5) * cell
+        ys = y0 + (np.arange(ny) + 0.5) * cell
+        self.xs, self.ys = np.meshgrid(xs, ys)
+        self.log = np.zeros(self.shape)
+        self.contributions: list[Contribution] = []
+
+    @classmethod
+    def for_snapshot(
+        cls,
+        lms: list[Landmark],
+        robot: Pose2D,
+        grid: OccupancyGrid | None = None,
+        margin: float = 10.0,
+        cell: float = 1.0,
+    ) -> BeliefMap:
+        """A flat belief over the robot's map (or the landmarks and the robot) plus ``margin`` metres."""
+        pts = [(robot.x, robot.y)] + [lm.xy for lm in lms]
+        if grid is not None:
+            gx0, gy0 = grid.origin
+            gh, gw = grid.shape
+            pts += [(gx0, gy0), (gx0 + gw * grid.resolution, gy0 + gh * grid.resolution)]
+        arr = np.asarray(pts, float)
+        lo, hi = arr.min(axis=0) - margin, arr.max(axis=0) + margin
+        return cls((lo[0], lo[1], hi[0], hi[1]), cell=cell)
+
+    # -- evidence ----------------------------------------------------------------------------
+    def add(self, evidence: Evidence) -> float:
+        """Add ``trust * field`` of one piece of evidence; returns how far it moved the belief (0-1)."""
+        if evidence.field is None or evidence.trust == 0:
+            return 0.0
+        before = self.probability()
+        values = np.asarray(evidence.field(self.xs, self.ys), float)
+        if values.shape != self.shape or not np.all(np.isfinite(values)):
+            raise ValueError(f"cue {evidence.cue!r}: its field must be finite and of the grid's shape")
+        self.log = self.log + evidence.trust * values
+        moved = 0.5 * float(np.abs(self.probability() - before).sum())
+        self.contributions.append(Contribution(evidence.cue, evidence.kind, evidence.trust, evidence.text, moved))
+        return moved
+
+    def moved_by(self, min_moved: float = 0.02) -> list[Contribution]:
+        """The contributions that moved the belief by at least ``min_moved``, largest first."""
+        return sorted((c for c in self.contributions if c.moved >= min_moved), key=lambda c: -c.moved)
+
+    # -- reading -----------------------------------------------------------------------------
+    def probability(self) -> np.ndarray:
+        """The normalised belief (sums to 1)."""
+        p = np.exp(self.log - self.log.max())
+        return p / p.sum()
+
+    def flatness(self) -> float:
+        """1 minus the total variation distance from a flat belief: 1 when flat, towards 0 as it concentrates."""
+        p = self.probability()
+        return 1.0 - 0.5 * float(np.abs(p - 1.0 / p.size).sum())
+
+    def is_flat(self, threshold: float = FLAT) -> bool:
+        """Whether nothing has narrowed the belief much (see :data:`FLAT`)."""
+        return self.flatness() >= threshold
+
+    def mass_near(self, xy: tuple[float, float], radius: float) -> float:
+        """Probability that the goal lies within ``radius`` metres of ``xy``."""
+        d2 = (self.xs - xy[0]) ** 2 + (self.ys - xy[1]) ** 2
+        return float(self.probability()[d2 <= radius * radius].sum())
+
+    def expected_distance(self, xy: tuple[float, float]) -> float:
+        """Expected straight-line distance (metres) from ``xy`` to the goal under the belief."""
+        d = np.hypot(self.xs - xy[0], self.ys - xy[1])
+        return float((self.probability() * d).sum())
+
+    def peak(self) -> tuple[float, float]:
+        """The most likely cell's centre (x, y), metres."""
+        r, c = np.unravel_index(int(np.argmax(self.log)), self.shape)
+        return float(self.xs[r, c]), float(self.ys[r, c])
+
+    def value_at(self, xy: tuple[float, float]) -> float:
+        """The belief's probability of the cell holding ``xy`` (0 outside the grid)."""
+        c = int(math.floor((xy[0] - self.origin[0]) / self.cell))
+        r = int(math.floor((xy[1] - self.origin[1]) / self.cell))
+        if not (0 <= r < self.shape[0] and 0 <= c < self.shape[1]):
+            return 0.0
+        return float(self.probability()[r, c])
+
+    # -- drawing -----------------------------------------------------------------------------
+    def draw(self, image: np.ndarray, to_px, alpha: float = 0.45) -> np.ndarray:
+        """The belief tinted over a map picture (a copy): cells above the flat level in orange.
+
+        Args:
+            image: HxWx3 uint8 RGB picture of the map.
+            to_px: map point (x, y) -> pixel (u, v) of that picture (an affine map, e.g. North up).
+            alpha: the strongest tint's opacity.
+        """
+        out = image.copy()
+        h, w = out.shape[:2]
+        p = self.probability()
+        ratio = p * p.size  # 1 = the flat level
+        strength = np.clip(np.log(np.maximum(ratio, 1e-12)) / 2.0, 0.0, 1.0)
+        if not strength.any():
+            return out
+        # The affine map from three points gives every cell's pixel box.
+        o = np.array(to_px((0.0, 0.0)), float)
+        ex = np.array(to_px((1.0, 0.0)), float) - o
+        ey = np.array(to_px((0.0, 1.0)), float) - o
+        half = 0.5 * self.cell
+        tint = np.array([255.0, 120.0, 0.0])
+        for r, c in zip(*np.nonzero(strength > 0.05), strict=True):
+            x, y = self.xs[r, c], self.ys[r, c]
+            corners = np.array([o + ex * (x + dx) + ey * (y + dy) for dx in (-half, half) for dy in (-half, half)])
+            u0, v0 = np.floor(corners.min(axis=0)).astype(int)
+            u1, v1 = np.ceil(corners.max(axis=0)).astype(int)
+            u0, v0, u1, v1 = max(u0, 0), max(v0, 0), min(u1, w), min(v1, h)
+            if u0 >= u1 or v0 >= v1:
+                continue
+            a = alpha * float(strength[r, c])
+            patch = out[v0:v1, u0:u1].astype(float)
+            out[v0:v1, u0:u1] = (patch * (1 - a) + tint * a).astype(np.uint8)
+        return out

@@ -1,0 +1,106 @@
+"""Sign-direction cue: a read sign whose row lists the goal (a range or the number) points the way.
+
+The paper's prompt: "If directions are available in the json, follow those directions. This will
+take precedence". Of the visited signs whose rows list the goal, one that points at another such
+sign is superseded by it (the robot got there by following it); the nearest remaining sign gives
+the direction. Unread signs are informative: reading one narrows the belief.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+from reasonnav.labels import RoomLabel, row_covers, row_span
+from reasonnav.perception.landmarks import CARDINALS, SIGN, Landmark, cardinal_to_yaw
+from reasonnav.types import Pose2D
+from reasonnav.vlm.cues import Cue, CueContext, Evidence, Heading, cone_field, in_cone, register_cue
+
+#: Half-angle (radians) of the cone around a sign row's direction.
+SIGN_CONE = math.radians(35.0)
+#: Metres off a direction's line that still count as along it (a corridor and its doors).
+CORRIDOR_BAND = 3.0
+
+
+def sign_direction(
+    goal: RoomLabel,
+    lms: list[Landmark],
+    robot: Pose2D,
+    match: Callable[[str], bool] | None = None,
+    corridor_band: float = CORRIDOR_BAND,
+    sign_cone: float = SIGN_CONE,
+) -> tuple[int, str, str] | None:
+    """(sign index, cardinal, row text) for the sign to follow now, or None.
+
+    ``match(row_text)`` says whether a row leads to the goal (default: the row lists it).
+
+    Among visited signs whose rows list the goal, one that points at another of them (the next
+    junction's sign, which the robot reached by following it) is superseded by it; of the signs
+    left, the one nearest the robot is followed. This keeps the robot on the latest sign of a
+    chain instead of flipping between two signs as its distance to each changes.
+    """
+    hits: list[tuple[int, str, str]] = []
+    for i, lm in enumerate(lms):
+        if lm.category != SIGN or not lm.visited:
+            continue
+        directions = lm.info.get("directions") or {}
+        found = None
+        for cardinal in CARDINALS:
+            for text in directions.get(cardinal, []) or []:
+                hit = match(text) if match is not None else row_covers(text, goal)
+                if found is None and hit:
+                    found = (i, cardinal, str(text))
+        if found is not None:
+            hits.append(found)
+    if not hits:
+        return None
+
+    def superseded(hit: tuple[int, str, str]) -> bool:
+        h = Heading(lms[hit[0]].xy, cardinal_to_yaw(hit[1]), "sign", None, "")
+        for other, _, _ in hits:
+            xy = lms[other].xy
+            if other != hit[0] and h.progress(xy) > 1.0 and (
+                h.lateral(xy) <= corridor_band or in_cone(h.origin, h.yaw, xy, sign_cone)
+            ):
+                return True
+        return False
+
+    current = [h for h in hits if not superseded(h)] or hits
+    return min(current, key=lambda h: (robot.distance_to(lms[h[0]].xy), h[0]))
+
+
+def sign_evidence(ctx: CueContext, cue: Cue, hit: tuple[int, str, str], text: str) -> Evidence:
+    """Evidence for following row ``hit`` of a sign: a heading and a cone in the belief."""
+    sign_i, cardinal, row = hit
+    origin = ctx.lms[sign_i].xy
+    yaw = cardinal_to_yaw(cardinal)
+    span = row_span(row, ctx.goal) if ctx.goal is not None else None
+    heading = Heading(origin, yaw, "sign", span, f"the {cardinal} from sign {sign_i}")
+    return cue.evidence(
+        "sign",
+        text,
+        field=cone_field(origin, yaw, SIGN_CONE + math.radians(10.0)),
+        heading=heading,
+        landmark=sign_i,
+        data={"cardinal": cardinal, "row": row},
+    )
+
+
+@register_cue
+class SignCue(Cue):
+    """A read sign listing the goal gives the way; unread signs are informative."""
+
+    name = "sign"
+    default_trust = 0.9
+
+    def observe(self, ctx: CueContext) -> list[Evidence]:
+        """The sign row to follow (kind ``sign``) and the unread signs (kind ``unread_sign``)."""
+        out: list[Evidence] = []
+        if ctx.goal is not None:
+            hit = sign_direction(ctx.goal, ctx.lms, ctx.robot)
+            if hit is not None:
+                out.append(sign_evidence(ctx, self, hit, f"Sign {hit[0]} lists {hit[2]} to the {hit[1]}"))
+        unread = {i: self.trust for i in ctx.candidates if ctx.lms[i].category == SIGN}
+        if unread:
+            out.append(self.evidence("unread_sign", f"{len(unread)} unread sign(s)", informative=unread))
+        return out
