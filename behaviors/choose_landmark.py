@@ -107,6 +107,7 @@ class ChooseLandmark(RobotBehaviour):
         self._using_fallback = False
         self._fallback_error = ""
         self.target = ""
+        self._drawn_from: tuple[Any, Any] | None = None
 
     def setup(self, **kwargs: Any) -> None:
         """Also take the runner's ``trajectory`` list when given."""
@@ -120,6 +121,7 @@ class ChooseLandmark(RobotBehaviour):
         self._asks = 0
         self._using_fallback = False
         self._fallback_error = ""
+        self._drawn_from = None
         if getattr(self.backend, "reads_map_image", False):  # a VLM: keep the picture legible
             refresh_frontiers(self.robot, self.bank, VLM_FRONTIER_MIN_SIZE, VLM_FRONTIER_MERGE)
         else:
@@ -141,6 +143,8 @@ class ChooseLandmark(RobotBehaviour):
                 path.parent.mkdir(parents=True, exist_ok=True)
                 save_png(self.image, path)
                 self.image_path = str(path)
+                # What the picture was drawn from, to draw the offline reasoner's belief into it later.
+                self._drawn_from = (self.robot.occupancy(), list(self.trajectory or []) or None)
         # A backend that reasons over the robot's own map (the offline reasoner's path distances).
         give_context = getattr(self.backend, "set_context", None)
         if callable(give_context):
@@ -213,6 +217,8 @@ class ChooseLandmark(RobotBehaviour):
             source = decision_source(record)
             error = str(getattr(record, "error", "") or "") if source.startswith("fallback:") else ""
         lm = self.snapshot.landmarks[index]  # type: ignore[union-attr]
+        if source == "offline":
+            self._draw_belief()
         n = int(self.read(keys.DECISIONS, 0) or 0)
         self.bb.set(keys.DECISIONS, n + 1)
         self.bb.set(keys.LANDMARK, lm.id)
@@ -235,6 +241,16 @@ class ChooseLandmark(RobotBehaviour):
         )
         self.feedback_message = f"[{index}] {lm.id}"
         return Status.SUCCESS
+
+    def _draw_belief(self) -> None:
+        """Redraw the saved decision picture with the offline reasoner's goal-likelihood map tinted in."""
+        belief = getattr(self.backend, "last_belief", None)
+        if belief is None or self.image is None or self.image_path is None or self._drawn_from is None:
+            return
+        from reasonnav.vlm.belief import draw_on_decision_map
+
+        grid, trajectory = self._drawn_from
+        save_png(draw_on_decision_map(self.image, belief, grid, self.snapshot, trajectory), self.image_path)
 
     def terminate(self, new_status: Status) -> None:
         """Interrupted: stop waiting for the decision."""

@@ -85,3 +85,23 @@ def test_draw_tints_where_the_belief_is_high():
     assert out.shape == img.shape and (img == 255).all()  # a copy
     assert (out[50, 150] != 255).any()  # (15, 15) m
     assert (out[180, 20] == 255).all()  # (2, 2) m: below the flat level, untouched
+
+
+def test_the_belief_is_drawn_into_the_decision_picture_where_it_is_high():
+    from reasonnav.perception.landmarks import FRONTIER, Snapshot
+    from reasonnav.perception.map_image import render_decision_map, world_to_image
+    from reasonnav.vlm.belief import draw_on_decision_map
+
+    data = np.full((200, 400), -1, np.int8)
+    data[80:120, :] = 0  # a corridor along x, 20 m x 2 m
+    grid = OccupancyGrid(data=data, resolution=0.05, origin=(0.0, 0.0))
+    snap = Snapshot([Landmark("frontier_e", FRONTIER, (18.0, 5.0, 0.0))], robot=Pose2D(2.0, 5.0))
+    img = render_decision_map(grid, snap, size=384)
+    b = BeliefMap.for_snapshot(snap.landmarks, snap.robot, grid)
+    b.add(Evidence("t", "spot", 1.0, "", field=gaussian_field((16.0, 5.0), 1.5)))
+    out = draw_on_decision_map(img, b, grid, snap)
+    u, v = world_to_image(grid, snap, (16.0, 5.0), size=384)
+    u2, v2 = world_to_image(grid, snap, (2.0, 5.0), size=384)
+    changed = np.abs(out.astype(int) - img.astype(int)).sum(axis=2)
+    assert changed[int(v), int(u)] > 30
+    assert changed[int(v2), int(u2) + 3] == 0

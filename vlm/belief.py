@@ -161,21 +161,37 @@ class BeliefMap:
         strength = np.clip(np.log(np.maximum(ratio, 1e-12)) / 2.0, 0.0, 1.0)
         if not strength.any():
             return out
-        # The affine map from three points gives every cell's pixel box.
+        # Invert the affine map (three points give it) to find every pixel's cell.
         o = np.array(to_px((0.0, 0.0)), float)
         ex = np.array(to_px((1.0, 0.0)), float) - o
         ey = np.array(to_px((0.0, 1.0)), float) - o
-        half = 0.5 * self.cell
+        inv = np.linalg.inv(np.column_stack([ex, ey]))
+        vv, uu = np.mgrid[0:h, 0:w]
+        uv = np.stack([uu.ravel() + 0.5 - o[0], vv.ravel() + 0.5 - o[1]])
+        x, y = inv @ uv
+        c = np.floor((x - self.origin[0]) / self.cell).astype(int)
+        r = np.floor((y - self.origin[1]) / self.cell).astype(int)
+        ok = (r >= 0) & (r < self.shape[0]) & (c >= 0) & (c < self.shape[1])
+        a = np.zeros(h * w)
+        a[ok] = alpha * strength[r[ok], c[ok]]
+        a = a.reshape(h, w, 1)
         tint = np.array([255.0, 120.0, 0.0])
-        for r, c in zip(*np.nonzero(strength > 0.05), strict=True):
-            x, y = self.xs[r, c], self.ys[r, c]
-            corners = np.array([o + ex * (x + dx) + ey * (y + dy) for dx in (-half, half) for dy in (-half, half)])
-            u0, v0 = np.floor(corners.min(axis=0)).astype(int)
-            u1, v1 = np.ceil(corners.max(axis=0)).astype(int)
-            u0, v0, u1, v1 = max(u0, 0), max(v0, 0), min(u1, w), min(v1, h)
-            if u0 >= u1 or v0 >= v1:
-                continue
-            a = alpha * float(strength[r, c])
-            patch = out[v0:v1, u0:u1].astype(float)
-            out[v0:v1, u0:u1] = (patch * (1 - a) + tint * a).astype(np.uint8)
+        out[:] = (out.astype(float) * (1.0 - a) + tint * a).astype(np.uint8)
         return out
+
+def draw_on_decision_map(
+    image: np.ndarray, belief: BeliefMap, grid: OccupancyGrid, snapshot, trajectory=None
+) -> np.ndarray:
+    """The belief tinted over a decision picture drawn by ``render_decision_map`` (North up).
+
+    Args:
+        image: the decision picture (HxWx3 uint8 RGB, square).
+        belief: the decision's belief.
+        grid: the occupancy map the picture was drawn from.
+        snapshot: the snapshot it was drawn from.
+        trajectory: the trajectory it was drawn with (these three fix its scale and offset).
+    """
+    from reasonnav.perception.map_image import world_to_image
+
+    size = int(image.shape[0])
+    return belief.draw(image, lambda xy: world_to_image(grid, snapshot, xy, size=size, trajectory=trajectory))

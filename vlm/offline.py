@@ -29,6 +29,7 @@ from reasonnav.vlm.base import (
     Note,
     SignReading,
 )
+from reasonnav.vlm.belief import BeliefMap
 from reasonnav.vlm.prompts import render
 from reasonnav.vlm.reasoner import ReasonerError, SymbolicReasoner
 
@@ -46,6 +47,8 @@ class OfflineBackend:
     def __init__(self, name: str = "offline", reasoner: SymbolicReasoner | None = None) -> None:
         self.name = name
         self.reasoner = reasoner or SymbolicReasoner()
+        #: The goal-likelihood map of the last decision (drawn into its decision picture), or None.
+        self.last_belief: BeliefMap | None = None
         self._lock = threading.Lock()
 
     def __repr__(self) -> str:
@@ -83,12 +86,14 @@ class OfflineBackend:
         t0 = time.perf_counter()
         prompt = f"target={target!r}; landmarks={len(snapshot.landmarks)}; floor={snapshot.floor}"
         with self._lock:
+            self.last_belief = None
             try:
                 # World text as data: sign rows that are not a room number / range and labels
                 # that are not room numbers never reach the rules (reasonnav.vlm.world_text).
                 decision = self.reasoner.choose(target, world_text.offline_snapshot(snapshot))
             except ReasonerError as exc:
                 raise BackendError(f"offline choose_landmark: {exc}") from exc
+            self.last_belief = decision.belief
         rec = self._record("choose_landmark", prompt, decision.reasoning, t0)
         return Choice(index=decision.index, reasoning=decision.reasoning, record=rec)
 
