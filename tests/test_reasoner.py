@@ -109,10 +109,33 @@ def test_no_information_note_is_ignored_and_person_asked():
     assert d.index == 1 and d.rule == "ask"
 
 
-def test_far_person_not_asked_nearest_door_instead():
+def test_far_person_not_asked_before_the_first_door_shows_the_numbering():
     lms = [lm(0, PERSON, 30.0, 0.0), lm(1, DOOR, 4.0, 0.0), lm(2, FRONTIER, 2.0, 2.0)]
     d = SymbolicReasoner().choose("Room 3027", Snapshot(lms, robot=Pose2D(0.0, 0.0)))
-    assert d.index == 2 and d.rule == "nearest"
+    assert d.index == 1 and d.rule == "explore", d.reasoning
+    assert "shows the numbering" in d.reasoning
+
+
+def read_door(i, x, y, label, normal):
+    return Landmark(f"door_{i}", DOOR, (x, y, 0.0), normal=normal, visited=True, info={"label": label})
+
+
+def test_a_person_seen_far_away_is_asked_before_crawling_doors_already_read_round():
+    # Two doors read on a wall whose numbers make no pattern (too steep); the next door is a crawl.
+    lms = [
+        read_door(0, 0.0, 2.0, "3001", -math.pi / 2),
+        read_door(1, 3.0, 2.0, "3040", -math.pi / 2),
+        Landmark("door_2", DOOR, (6.0, 2.0, 0.0), normal=-math.pi / 2),
+        lm(3, PERSON, 25.0, 0.0),
+    ]
+    d = SymbolicReasoner().choose("Room 3027", Snapshot(lms, robot=Pose2D(1.0, 0.0), floor=3))
+    assert d.index == 3 and d.rule == "explore", d.reasoning
+    # Without the person, a far unread sign is read before the crawl, and then a long way out.
+    lms[3] = lm(3, SIGN, 25.0, 0.0)
+    assert SymbolicReasoner().choose("Room 3027", Snapshot(lms, robot=Pose2D(1.0, 0.0), floor=3)).index == 3
+    lms[3] = lm(3, FRONTIER, 15.0, 0.0)
+    d = SymbolicReasoner().choose("Room 3027", Snapshot(lms, robot=Pose2D(1.0, 0.0), floor=3))
+    assert d.index == 3, d.reasoning
 
 
 def test_elevator_when_target_on_other_floor():
@@ -125,13 +148,13 @@ def test_elevator_when_target_on_other_floor():
 
 
 def test_path_distance_prefers_reachable_side():
-    # A wall between the robot and a door 2 m away (around: 20 m); a frontier 5 m away in the open.
+    # A wall between the robot and a door 2 m away (around: 20 m); a door 4 m away in the open.
     data = np.zeros((100, 100), np.int8)
     data[50, 0:90] = 100  # wall along y = 5 m, gap at the east end
     grid = OccupancyGrid(data=data, resolution=0.1, origin=(0.0, 0.0))
-    lms = [lm(0, DOOR, 1.0, 6.0), lm(1, FRONTIER, 1.0, 0.0)]
+    lms = [lm(0, DOOR, 1.0, 6.0), lm(1, DOOR, 1.0, 0.0)]
     snap = Snapshot(lms, robot=Pose2D(1.0, 4.0))
-    assert SymbolicReasoner().choose("Room 3027", snap).index == 0  # Euclidean: the door (2 m)
+    assert SymbolicReasoner().choose("Room 3027", snap).index == 0  # Euclidean: the door 2 m away
     r = SymbolicReasoner()
     r.set_context(grid=grid)
     assert r.choose("Room 3027", snap).index == 1  # path: the door is ~17 m around the wall

@@ -59,12 +59,14 @@ from reasonnav.types import OccupancyGrid, Pose2D
 from reasonnav.vlm.belief import BeliefMap
 from reasonnav.vlm.cues import Cue, CueContext, Evidence, Heading, default_cues, in_cone, read_doors
 from reasonnav.vlm.cues.directory import DIRECTORY
+from reasonnav.vlm.cues.gradient import same_wall
 from reasonnav.vlm.cues.note import NoteLeg, note_is_informative, note_spot, parse_note_legs
 from reasonnav.vlm.cues.visited import checked, seen_again
 
 __all__ = [
     "DIRECTORY",
     "Decision",
+    "ExploreValues",
     "NoteLeg",
     "PathDistances",
     "ReasonerError",
@@ -175,6 +177,38 @@ class PathDistances:
 
 
 @dataclass
+class ExploreValues:
+    """What reaching a landmark is worth when no cue gives a way (step 10), before dividing by metres.
+
+    Attributes:
+        sign: an unread sign, times the sign cue's trust.
+        person: a person to ask, times the note cue's trust.
+        door_uncalibrated: a door with no door of the goal's series read within ``recalibrate``.
+        door_second: a door with one such door read nearby on its wall (the pair gives the
+            direction); half of it with such doors read nearby only on other walls.
+        door_mass: a door with two or more read on its wall nearby (reading it is a crawl): this
+            times the belief mass within 2 m of it.
+        frontier: a frontier, times the belief mass within ``frontier_radius`` of it over a flat
+            belief's (at most 3 times).
+        frontier_radius: metres.
+        other: any other category.
+        progress: weight of the expected progress towards the goal (1 = all the way).
+        travel0: metres added to every path distance (the cost of stopping to read or ask).
+    """
+
+    sign: float = 1.0
+    person: float = 1.0
+    door_uncalibrated: float = 0.35
+    door_second: float = 0.2
+    door_mass: float = 2.0
+    frontier: float = 0.12
+    frontier_radius: float = 6.0
+    other: float = 0.05
+    progress: float = 1.0
+    travel0: float = 4.0
+
+
+@dataclass
 class Decision:
     """The reasoner's answer.
 
@@ -218,6 +252,7 @@ class SymbolicReasoner:
         cues: the cue models to run; every registered cue (:func:`reasonnav.vlm.cues.default_cues`)
             when None.
         trust: trust overrides by cue name (for the default cues).
+        explore_values: what each kind of landmark is worth when no cue gives a way (step 10).
     """
 
     def __init__(
@@ -239,6 +274,7 @@ class SymbolicReasoner:
         same_door: float = 1.2,
         cues: list[Cue] | None = None,
         trust: dict[str, float] | None = None,
+        explore_values: ExploreValues | None = None,
     ) -> None:
         self.ask_radius = ask_radius
         self.sign_radius = sign_radius
@@ -252,6 +288,7 @@ class SymbolicReasoner:
         self.max_step = max_step
         self.read_step = read_step
         self.same_door = same_door
+        self.explore_values = explore_values or ExploreValues()
         gradient = {
             "min_gradient": min_gradient,
             "max_gradient": max_gradient,
@@ -385,9 +422,9 @@ class SymbolicReasoner:
         # 2. Elevator to another floor.
         ev = first("floor")
         if ev is not None:
-            used.append(ev)
             elevators = ev.data["elevators"]
             if elevators:
+                used.append(ev)
                 i = nearest(elevators)
                 return Decision(
                     i,
@@ -400,6 +437,7 @@ class SymbolicReasoner:
             if ctx.floor != 0:
                 decision = self._find_elevator(ctx, first("elevator_sign"), used)
                 if decision is not None:
+                    used.insert(0, ev)
                     return decision
 
         # 3. Prefix / wing: unread doors among read doors of another series cannot hold the goal.
@@ -546,18 +584,92 @@ class SymbolicReasoner:
             if decision is not None:
                 return decision
 
-        # 10. Nearest in the pool (doors / frontiers first).
+        # 10. Nothing known, or nothing left along the sign's / note's direction: the belief decides
+        # (the best value per metre), not the nearest landmark.
+        if rule == "nearest":
+            i, why = self._explore(ctx, belief, pool)
+            reasons.append(why)
+            return decide(i, "explore")
         preferred = [i for i in pool if lms[i].category in (DOOR, FRONTIER)] or pool
-        i = nearest(preferred)
-        what = "nearest unvisited " + lms[i].category
-        if rule == "sign":
-            tail = f"landmark {i} is the {what} in that direction from the sign"
-        elif rule == "note":
-            tail = f"landmark {i} is the {what} in that direction from the person"
-        else:
-            tail = f"nothing points elsewhere, so landmark {i}, the {what}, is next"
-        reasons.append(tail)
+        i, why = self._explore(ctx, belief, preferred, ask=False)
+        source = "sign" if rule == "sign" else "person"
+        reasons.append(f"nothing lies along the corridor that way; in that direction from the {source}, {why}")
         return decide(i, rule)
+
+    def _explore(self, ctx: CueContext, belief: BeliefMap, pool: list[int], ask: bool = True) -> tuple[int, str]:
+        """The landmark with the most expected value per metre of travel when no cue gives a way.
+
+        Value is what reaching the landmark is expected to tell or gain (:class:`ExploreValues`):
+        an unread sign or a person (their cue's trust: a reading can narrow the belief to one
+        direction), a door where no door of the goal's series has been read nearby (it shows the
+        numbering there), a door in a part already read (its share of the belief), a frontier (the
+        unknown it opens, weighed by the belief there, so mapped and ruled-out parts count less),
+        plus, when the belief is not flat, the expected progress towards the goal it gives. Value is
+        divided by the path distance plus ``ExploreValues.travel0`` metres.
+
+        Args:
+            ctx: the cue context.
+            belief: the decision's belief.
+            pool: the candidates (doors, frontiers, signs left after the series cue).
+            ask: also consider every unvisited person (when nothing is known).
+        """
+        lms, goal, dist = ctx.lms, ctx.goal, ctx.dist
+        v = self.explore_values
+        # People are asked from anywhere when nothing is known (``ask``), not while following a way.
+        people = [i for i in ctx.candidates if lms[i].category == PERSON] if ask else []
+        cands = list(dict.fromkeys(pool + people))
+        trust = {c.name: c.trust for c in self.cues}
+        read = [lm for lm, _ in read_doors(lms, goal.series if goal is not None else None)]
+        p = belief.probability()
+        flat = belief.flatness()
+        gxs, gys = belief.xs, belief.ys
+        d_robot = np.hypot(gxs - ctx.robot.x, gys - ctx.robot.y)
+        e_robot = float((p * d_robot).sum())
+        # The belief mass a flat belief puts within ``frontier_radius`` of a point (the flat level).
+        flat_level = math.pi * v.frontier_radius**2 / (belief.cell**2 * p.size)
+        best: tuple[float, int, str] | None = None
+        for i in cands:
+            lm = lms[i]
+            xy = lm.xy
+            if lm.category == SIGN:
+                gain, what = trust.get("sign", 0.9) * v.sign, "an unread sign (it can tell the way)"
+            elif lm.category == PERSON:
+                gain, what = trust.get("note", 0.5) * v.person, "a person to ask"
+            elif lm.category == DOOR:
+                near = [r for r in read if math.dist(r.xy, xy) <= self.recalibrate]
+                wall = sum(1 for r in near if same_wall(r, lm))
+                if not near:
+                    gain, what = v.door_uncalibrated, "a door where no number has been read (it shows the numbering)"
+                elif wall < 2:
+                    gain = v.door_second if wall == 1 else 0.5 * v.door_second
+                    what = "a door beside one read (a pair on a wall gives the numbering's direction)"
+                else:
+                    gain = min(v.door_uncalibrated, v.door_mass * belief.mass_near(xy, 2.0))
+                    what = "a door in a part already read"
+            elif lm.category == FRONTIER:
+                m = belief.mass_near(xy, v.frontier_radius) / max(flat_level, 1e-9)
+                gain, what = v.frontier * min(m, 3.0), "a frontier (unknown space beyond it)"
+            else:
+                gain, what = v.other, f"a {lm.category}"
+            progress = 0.0
+            if flat < 1.0:
+                e_i = float((p * np.hypot(gxs - xy[0], gys - xy[1])).sum())
+                progress = (1.0 - flat) * max(0.0, e_robot - e_i) / max(e_robot, 1.0)
+            d = dist(xy)
+            score = (gain + v.progress * progress) / (d + v.travel0)
+            if best is None or score > best[0] + 1e-12:
+                best = (score, i, what)
+        assert best is not None  # pool is never empty
+        score, i, what = best
+        if belief.is_flat():
+            head = "no cue says where the goal is, so I take the landmark that tells most per metre"
+        else:
+            px, py = belief.peak()
+            head = (
+                f"the belief leans towards ({px:.1f}, {py:.1f}), so I take the landmark with the best "
+                "expected progress per metre"
+            )
+        return i, f"{head}: landmark {i}, {what}, {dist(lms[i].xy):.1f} m away"
 
     def _find_elevator(self, ctx: CueContext, sign: Evidence | None, used: list[Evidence]) -> Decision | None:
         """The next step towards an elevator not seen yet: a sign's elevator row, a sign, a person, a frontier."""
