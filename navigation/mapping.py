@@ -104,7 +104,15 @@ class MapHistory:
         with self._lock:
             if not self._events or self._events[0][0] > revision + 1:
                 return None
-            return [(kind, payload) for rev, kind, payload in self._events if revision < rev <= until]
+            # Revisions are consecutive and the wanted ones are the newest: walk back from the end.
+            out: list[tuple[str, tuple[int, int, int, int]]] = []
+            for rev, kind, payload in reversed(self._events):
+                if rev <= revision:
+                    break
+                if rev <= until:
+                    out.append((kind, payload))
+            out.reverse()
+            return out
 
 
 class MapGrid(OccupancyGrid):

@@ -115,6 +115,9 @@ def _extract(
     return _frontiers_of(grid, contours, touches.astype(bool), (0, 0), min_size)
 
 
+_SQRT2 = math.sqrt(2.0)
+
+
 def _frontiers_of(
     grid: OccupancyGrid,
     contours: tuple[np.ndarray, ...],
@@ -125,12 +128,19 @@ def _frontiers_of(
     """Split the region's contours into frontier segments; ``offset`` maps contour to padded coords."""
     res = grid.resolution
     frontiers: list[Frontier] = []
+    # Contours are 8-connected, so a run of n points spans at most (n - 1) * sqrt(2) cells: contours
+    # and runs with fewer points than this cannot reach min_size and are dropped before any geometry
+    # (most contours are specks). The margin keeps the exact test below the one that decides.
+    n_min = max(1, math.floor((min_size * (1.0 - 1e-9) - res) / (_SQRT2 * res)) + 1)
+    off = np.array(offset, dtype=np.int32)
     for contour in contours:
-        pts = contour.reshape(-1, 2) + np.array(offset, dtype=np.int32)  # (col, row) in the padded grid
-        if len(pts) < 2:
+        if len(contour) < max(n_min, 2):
             continue
+        pts = contour.reshape(-1, 2) + off  # (col, row) in the padded grid
         flags = touches[pts[:, 1], pts[:, 0]].astype(bool)
         for seg in _runs(pts, flags):
+            if len(seg) < n_min:
+                continue
             xy = np.column_stack(
                 (
                     grid.origin[0] + (seg[:, 0] - 1 + 0.5) * res,

@@ -238,7 +238,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
     if rs:
         print(f"sim: CPU {res.cpu_time:.1f} s (sim/CPU {res.sim_cpu_ratio:.1f}x); camera frames "
               f"{int(rs.get('rendered', 0))} rendered + {int(rs.get('reused', 0))} re-used exactly (still scene), "
-              f"full resolution {int(rs.get('full_rendered', 0))} + {int(rs.get('full_reused', 0))} re-used")
+              f"full resolution {int(rs.get('full_rendered', 0))} + {int(rs.get('full_reused', 0))} re-used; "
+              f"lidar casts {int(rs.get('scans_cast', 0))} + {int(rs.get('scans_reused', 0))} re-used")
     ss = res.slam_stats
     if ss:
         print(f"slam: {ss['scans']} scans, {ss['keyframes']} keyframes, {ss['loop_closures']} loop closures, "

@@ -488,11 +488,13 @@ def run_episode(cfg: EpisodeConfig, on_progress: Callable[[str], None] | None = 
     Raises:
         GoalError, EpisodeConfigError, FloorPlanError, ValueError: bad input, before anything runs.
     """
+    from reasonnav.memory import tune_malloc
     from reasonnav.perception.sim_detector import SimDetector
     from reasonnav.sim.directory import StaffDirectory
     from reasonnav.sim.floorplan import load_floorplan
     from reasonnav.sim.robot import SimConfig, SimRobot
 
+    tune_malloc()  # before the world and the OCR models: keeps freed large buffers off the heap
     goal, goal_room = parse_goal(cfg.goal)
     plan = load_floorplan(cfg.world)
     start = _start_of(cfg, plan)

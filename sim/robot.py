@@ -101,7 +101,8 @@ class SimConfig:
             /map updates at about 1-2 Hz); scans are integrated at the lidar rate regardless.
         reuse_frames: re-use the last rendered pixels when nothing in the scene moved and the camera
             pose, floor and size are exactly the same (bit-identical frames, counted in
-            :attr:`SimRobot.render_stats`).
+            :attr:`SimRobot.render_stats`); likewise the lidar's ray cast when the robot and every
+            body are where they were (range noise is drawn afresh; ``scans_cast`` / ``scans_reused``).
         depth_noise: apply the RealSense-like depth error model (:mod:`reasonnav.sim.depth_noise`)
             to every frame, re-used ones included (fresh noise each frame; the ``paper`` realism).
         people_style: how people answer: ``exact`` (routes with distances) or ``paper`` (relative,
@@ -297,7 +298,9 @@ class SimRobot:
         self.distance_travelled = 0.0
         self.blocked = False
         #: Frames rendered and re-used (stream and full resolution), and the renderer's CPU seconds.
-        self.render_stats: dict[str, float] = {"rendered": 0, "reused": 0, "full_rendered": 0, "full_reused": 0}
+        self.render_stats: dict[str, float] = {"rendered": 0, "reused": 0, "full_rendered": 0, "full_reused": 0,
+                                               "scans_cast": 0, "scans_reused": 0}
+        self._last_cast: tuple[tuple, np.ndarray, np.ndarray] | None = None
         self._last_render: dict[tuple[int, int], tuple[tuple, tuple[np.ndarray, np.ndarray, np.ndarray]]] = {}
         col = p.createCollisionShape(p.GEOM_CYLINDER, radius=c.radius, height=c.body_height,
                                      physicsClientId=self.client)
@@ -747,9 +750,18 @@ class SimRobot:
         starts = np.column_stack([np.full(c.lidar_rays, x), np.full(c.lidar_rays, y), np.full(c.lidar_rays, z)])
         ends = starts.copy()
         ends[:, :2] += dirs * c.lidar_range
-        hits = p.rayTestBatch(starts, ends, physicsClientId=self.client)
-        body = np.fromiter((h[0] for h in hits), dtype=np.int64, count=len(hits))
-        frac = np.fromiter((h[2] for h in hits), dtype=np.float64, count=len(hits))
+        # Like the camera: when the robot has not moved and no body has, the rays hit the same
+        # points, so the last cast is exact (the range noise below is drawn afresh either way).
+        key = (x, y, yaw, z, c.lidar_rays, c.lidar_range, self.world.scene_version, self._level)
+        if c.reuse_frames and self._last_cast is not None and self._last_cast[0] == key:
+            body, frac = self._last_cast[1], self._last_cast[2]
+            self.render_stats["scans_reused"] += 1
+        else:
+            hits = p.rayTestBatch(starts, ends, physicsClientId=self.client)
+            body = np.fromiter((h[0] for h in hits), dtype=np.int64, count=len(hits))
+            frac = np.fromiter((h[2] for h in hits), dtype=np.float64, count=len(hits))
+            self._last_cast = (key, body, frac)
+            self.render_stats["scans_cast"] += 1
         hit = (body >= 0) & (body != self.body)
         ranges = np.where(hit, frac * c.lidar_range, np.inf).astype(np.float32)
         if c.lidar_noise > 0:

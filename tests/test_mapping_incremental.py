@@ -191,3 +191,16 @@ def test_double_buffered_publishing_matches_reference() -> None:
     assert np.array_equal(held.data, kept)
     # Two buffers in turn, plus one new buffer each time the map grew.
     assert len(buffers) < 20
+
+
+def test_history_since_returns_the_newest_events_in_order_and_none_when_dropped() -> None:
+    from reasonnav.navigation.mapping import MapHistory
+
+    h = MapHistory(limit=5)
+    for i in range(8):
+        h.record("box", (i, i + 1, 0, 1))
+    assert h.since(8, 8) == []
+    assert h.since(5, 8) == [("box", (5, 6, 0, 1)), ("box", (6, 7, 0, 1)), ("box", (7, 8, 0, 1))]
+    assert h.since(4, 6) == [("box", (4, 5, 0, 1)), ("box", (5, 6, 0, 1))]
+    assert h.since(2, 8) is None  # revision 3 was dropped (only the last 5 kept)
+    assert h.since(6, 5) is None

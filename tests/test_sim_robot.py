@@ -223,3 +223,28 @@ def test_still_scene_reuses_the_exact_frame_and_motion_renders_anew():
     finally:
         r.close()
         fresh.close()
+
+
+def test_still_robot_reuses_the_lidar_cast_with_fresh_noise_and_motion_casts_anew():
+    # Same seed, with and without re-use: the scans must be bit-identical (noise drawn alike).
+    r = SimRobot(_plan(), SimConfig(camera_rate=0.0, lidar_noise=0.02), seed=3)
+    fresh = SimRobot(_plan(), SimConfig(camera_rate=0.0, lidar_noise=0.02, reuse_frames=False), seed=3)
+    try:
+        r.spin_once(1.0)
+        fresh.spin_once(1.0)
+        assert r.render_stats["scans_reused"] >= 8 and fresh.render_stats["scans_reused"] == 0
+        a, b = r.scan(), fresh.scan()
+        assert np.array_equal(a.ranges, b.ranges)
+        r.spin_once(0.1)
+        assert not np.array_equal(r.scan().ranges, a.ranges)  # a re-used cast still gets fresh noise
+        cast = r.render_stats["scans_cast"]
+        r.world.place_npc("N1", 7.0, 1.0, 0.0)  # someone moves: cast again
+        r.spin_once(0.1)
+        assert r.render_stats["scans_cast"] > cast
+        cast = r.render_stats["scans_cast"]
+        r.drive(0.3, 0.0, 0.0)
+        r.spin_once(0.5)
+        assert r.render_stats["scans_cast"] >= cast + 4
+    finally:
+        r.close()
+        fresh.close()
