@@ -470,7 +470,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--slam", action="store_true", help="estimate pose and map with the robot's own SLAM (scan "
                    "matching, pose graph, loop closures) instead of raw odometry (`reasonnav bench slam`)")
     r.add_argument("--stream", type=parse_stream, metavar="WxH@HZ", help="camera detection stream: resolution and "
-                   "rate (default 320x240@5; detector pixel thresholds scale with the resolution; see "
+                   "rate (default 160x120@5; detector pixel thresholds scale with the resolution; see "
                    "`reasonnav bench sim` and `bench perception --stream` for what each costs and sees)")
     r.add_argument("--no-frame-reuse", action="store_true", help="render every camera frame even when nothing in "
                    "the scene moved (re-use is exact; this is the baseline for `bench sim`)")

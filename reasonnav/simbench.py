@@ -206,7 +206,7 @@ def print_report(results: list[dict[str, Any]], out: TextIO = sys.stdout) -> lis
     """Print the case table and the per-component CPU table; return the targets missed."""
     missed: list[str] = []
     print(f"{'case':34s} {'ok':>3s} {'sim s':>7s} {'CPU s':>7s} {'sim/CPU':>8s} {'ratio':>6s} {'RSS MB':>7s} "
-          f"{'frames':>7s} {'re-used':>8s}", file=out)
+          f"{'frames':>7s} {'re-used':>8s} {'scans':>6s} {'re-used':>8s}", file=out)
     base = next((r for r in results if "error" not in r), None)
     for r in results:
         if "error" in r:
@@ -217,7 +217,8 @@ def print_report(results: list[dict[str, Any]], out: TextIO = sys.stdout) -> lis
         frames = int(rs.get("rendered", 0) + rs.get("reused", 0))
         print(f"{r['name']:34s} {'yes' if r['success'] else 'no':>3s} {r['sim_time']:7.1f} {r['cpu']:7.1f} "
               f"{r['sim_cpu']:8.2f} {r['sim_cpu'] / base['sim_cpu']:6.2f} {r['peak_rss_mb']:7.0f} {frames:7d} "
-              f"{int(rs.get('reused', 0)):8d}", file=out)
+              f"{int(rs.get('reused', 0)):8d} {int(rs.get('scans_cast', 0) + rs.get('scans_reused', 0)):6d} "
+              f"{int(rs.get('scans_reused', 0)):8d}", file=out)
     ok = [r for r in results if "error" not in r]
     if not ok:
         return missed
@@ -267,7 +268,8 @@ def _cases(args: argparse.Namespace) -> list[dict[str, Any]]:
         if b == "no-reuse":
             cases.append(dict(h01, name=f"hospital h01 no frame re-use{tag}", sim=dict(sim, reuse_frames=False)))
         elif b == "320x240":
-            cases.append(dict(h01, name="hospital h01 stream 320x240@5", sim={}))
+            cases.append(dict(h01, name="hospital h01 stream 320x240@5",
+                                  sim={"camera_width": 320, "camera_height": 240, "camera_rate": 5.0}))
     if args.rooms > 0:
         cases.append({"name": f"generated {args.rooms}-room building", "world": "", "goal": None,
                       "generate": {"seed": args.building_seed, "rooms": args.rooms, "floors": 1},
@@ -296,8 +298,8 @@ def main(argv: list[str] | None = None) -> int:
         "reasoner, pictures, log) and a same-run baseline with a setting turned off.",
     )
     p.add_argument("--baseline", action="append", choices=["no-reuse", "320x240"],
-                   help="same-run baselines: no-reuse (render every frame), 320x240 (the stream size before; "
-                   "with --stream); default: no-reuse")
+                   help="same-run baselines: no-reuse (render every frame and cast every scan), 320x240 (the "
+                   "stream size before 160x120 became the default); default: both")
     p.add_argument("--no-baseline", action="store_true", help="skip the baseline episode")
     p.add_argument("--stream", metavar="WxH@HZ", help="detection stream for the measured cases (default: the "
                    "simulator's)")
@@ -309,7 +311,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--skip-hospital", action="store_true", help="only the generated building")
     p.add_argument("--strict", action="store_true", help="exit 1 when a target is missed")
     args = p.parse_args(argv)
-    args.baseline = [] if args.no_baseline else (args.baseline or ["no-reuse"])
+    args.baseline = [] if args.no_baseline else (args.baseline or ["no-reuse", "320x240"])
     try:
         cases = _cases(args)
     except argparse.ArgumentTypeError as exc:

@@ -402,7 +402,9 @@ def run_sim_node(world: str = "small", seed: int = 0, rate: float = 20.0, real_t
     from reasonnav.sim.robot import SimConfig, SimRobot
 
     plan = load_floorplan(world)
-    cfg = SimConfig()
+    # A stand-in for a real robot's camera topics, where a box detector (HOG, OWL-ViT) runs on the
+    # image: the 320x240 stream, not the embedded pipeline's 160x120.
+    cfg = SimConfig(camera_width=320, camera_height=240)
     if camera_rate is not None:
         cfg.camera_rate = float(camera_rate)
     sim = SimRobot(plan, cfg, seed=seed)

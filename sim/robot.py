@@ -53,7 +53,9 @@ class SimConfig:
 
     Attributes:
         step: physics/control step, seconds.
-        camera_width: detection-stream width, pixels.
+        camera_width: detection-stream width, pixels (160x120 by default: the detector sees the same
+            objects as at 320x240 for a quarter of the render cost, ``reasonnav bench perception
+            --stream``; labels and signs are read from the full-resolution frame).
         camera_height: detection-stream height, pixels.
         camera_rate: detection-stream rate, Hz (0 disables the stream; on-demand frames still work).
         full_width: on-demand full-resolution frame width, pixels (same field of view).
@@ -110,8 +112,8 @@ class SimConfig:
     """
 
     step: float = 0.05
-    camera_width: int = 320
-    camera_height: int = 240
+    camera_width: int = 160
+    camera_height: int = 120
     camera_rate: float = 5.0
     full_width: int = 960
     full_height: int = 720

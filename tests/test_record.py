@@ -78,7 +78,7 @@ def test_bag_messages_decode_to_what_the_robot_saw(recorded: tuple[Path, object,
     assert img.format == "jpeg"
     frame = cv2.imdecode(np.frombuffer(bytes(img.data), np.uint8), cv2.IMREAD_COLOR)
     info = msgs["/camera/camera_info"][-1]
-    assert frame.shape == (info.height, info.width, 3) == (240, 320, 3)
+    assert frame.shape == (info.height, info.width, 3) == (120, 160, 3)  # the default detection stream
     assert frame.std() > 5  # a rendered corridor, not a blank image
     scan = msgs["/scan"][-1]
     assert len(scan.ranges) == 360 and scan.header.frame_id == "base_link"

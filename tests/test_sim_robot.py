@@ -75,7 +75,7 @@ def test_lidar_ranges_match_known_walls():
 def test_segmentation_ids_map_to_registry_labels():
     r = SimRobot(_plan(), SimConfig(), start=Start(floor=1, x=0.6, y=1.2, yaw=0.0))
     f = r.camera_frame()
-    assert f is not None and f.rgb.shape == (240, 320, 3) and f.segmentation.shape == (240, 320)
+    assert f is not None and f.rgb.shape == (120, 160, 3) and f.segmentation.shape == (120, 160)  # the default stream
     ids = {int(b) for b in np.unique(f.segmentation) if b >= 0}
     labels = {r.world.labels[b] for b in ids if b in r.world.labels}
     assert {"door", "room label", "person"} <= labels
@@ -89,7 +89,7 @@ def test_segmentation_ids_map_to_registry_labels():
     pt = f.unproject(float(np.median(us)), float(np.median(vs)))
     assert math.hypot(pt[0] - 9.0, pt[1] - 1.2) < 0.35
     full = r.camera_frame(full_resolution=True)
-    assert full.rgb.shape == (720, 960, 3) and full.intrinsics[0] == pytest.approx(3 * f.intrinsics[0])
+    assert full.rgb.shape == (720, 960, 3) and full.intrinsics[0] == pytest.approx(6 * f.intrinsics[0])
     r.close()
 
 
