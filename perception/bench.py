@@ -113,6 +113,7 @@ class DetectionCounts:
     reported: Counter[str] = field(default_factory=Counter)
     correct: Counter[str] = field(default_factory=Counter)
     frames: int = 0
+    seen_bodies: dict[str, set[int]] = field(default_factory=dict)
     render_cpu: float = 0.0
     perception_cpu: float = 0.0
 
@@ -132,6 +133,7 @@ class DetectionCounts:
         for b in truth:
             counts_label = labels[b]
             self.in_view[counts_label] += 1
+            self.seen_bodies.setdefault(counts_label, set()).add(b)
             if (b, counts_label) in hit:
                 self.found[counts_label] += 1
         for d in detections:
@@ -185,6 +187,7 @@ class LandmarkScore:
     """
 
     errors: dict[str, list[float]] = field(default_factory=dict)
+    confirmed_bodies: set[int] = field(default_factory=set)
     duplicates: int = 0
     false: Counter[str] = field(default_factory=Counter)
     normal_errors: list[float] = field(default_factory=list)
@@ -211,6 +214,7 @@ def score_landmarks(bank: MemoryBank, stream: PerceptionStream, world: Any, leve
             score.false[lm.category] += 1
             continue
         element = world.elements.get(body)
+        score.confirmed_bodies.update(b for b in tr.source_ids if world.elements.get(b) is element)
         key = (lm.category, id(element))
         if key in seen:
             score.duplicates += 1
@@ -240,6 +244,7 @@ def evaluate_preset(
     seed: int = 0,
     camera: tuple[int, int, float, float] = (320, 240, math.radians(69.0), 1.45),
     depth_noise: bool = False,
+    realism: str = "easy",
 ) -> tuple[DetectionCounts, LandmarkScore, MemoryBank, PerceptionStream]:
     """Teleport the camera along the corridors with one detector preset.
 
@@ -255,6 +260,8 @@ def evaluate_preset(
         seed: detector seed.
         camera: (width, height, hfov radians, height above floor metres), the robot's stream.
         depth_noise: apply the RealSense-like depth error model to every frame (``paper`` realism).
+        realism: the preset whose tracker settings apply (:func:`reasonnav.realism.tune_tracker`
+            at the 5 Hz the frames are stamped at).
 
     Returns:
         (detection counts, landmark score, the bank, the stream).
@@ -266,6 +273,9 @@ def evaluate_preset(
     det = SimDetector(world.labels, config, seed=seed)
     bank = MemoryBank()
     stream = PerceptionStream(det, bank)
+    from reasonnav.realism import tune_tracker
+
+    tune_tracker(stream.tracker.config, realism, 5.0)
     counts = DetectionCounts()
     stamp = 0.0
     fz = world.floor_z(level)
@@ -336,6 +346,9 @@ def _summary(counts: DetectionCounts, score: LandmarkScore, bank: MemoryBank) ->
         "precision": {lab: counts.precision(lab) for lab in LABELS},
         "in_view": dict(counts.in_view),
         "median_position_error": score.median_error(),
+        # Objects seen in at least one frame that became a landmark (the tracker's 3 hits).
+        "landmark_recall": {lab: len(b & score.confirmed_bodies) / len(b) for lab, b in counts.seen_bodies.items()
+                            if b},
         "position_error_by_category": {c: float(np.median(e)) for c, e in score.errors.items()},
         "max_position_error": max((max(e) for e in score.errors.values()), default=float("nan")),
         "median_normal_error_deg": (math.degrees(float(np.median(score.normal_errors)))
@@ -375,7 +388,8 @@ def run_perception_bench(out: TextIO = sys.stdout, world_name: str = "hospital",
         presets = (("ideal", SimDetectorConfig.ideal(), False), ("default", SimDetectorConfig.default(), False),
                    ("paper", SimDetectorConfig.paper(), True))
         for name, cfg, noise in presets:
-            counts, score, bank, _ = evaluate_preset(world, cfg, poses, level, headings=headings, depth_noise=noise)
+            counts, score, bank, _ = evaluate_preset(world, cfg, poses, level, headings=headings, depth_noise=noise,
+                                                     realism="paper" if noise else "easy")
             result[name] = _summary(counts, score, bank)
     finally:
         world.close()
@@ -384,13 +398,14 @@ def run_perception_bench(out: TextIO = sys.stdout, world_name: str = "hospital",
         result["drive_default"] = _summary(counts, score, bank)
     print(f"perception bench: {world_name}, {len(poses)} positions x {headings} headings x 3 frames; "
           f"SimRobot drive {drive_seconds:.0f} s", file=out)
-    print(f"{'preset':14s} {'label':16s} {'in view':>8s} {'recall':>7s} {'precision':>9s}", file=out)
+    print(f"{'preset':14s} {'label':16s} {'in view':>8s} {'recall':>7s} {'precision':>9s} {'landmark recall':>15s}",
+          file=out)
     for name, r in result.items():
         for lab in LABELS:
             if r["in_view"].get(lab, 0) == 0 and math.isnan(r["precision"][lab]):
                 continue
             print(f"{name:14s} {lab:16s} {r['in_view'].get(lab, 0):8d} {r['recall'][lab]:7.3f} "
-                  f"{r['precision'][lab]:9.3f}", file=out)
+                  f"{r['precision'][lab]:9.3f} {r['landmark_recall'].get(lab, float('nan')):15.3f}", file=out)
         print(f"{name:14s} landmark position error median {r['median_position_error']:.3f} m "
               f"(max {r['max_position_error']:.3f} m, by category "
               f"{ {c: round(v, 3) for c, v in r['position_error_by_category'].items()} }); "
@@ -449,6 +464,98 @@ def run_stream_comparison(streams: list[tuple[int, int]], out: TextIO = sys.stdo
               + f" {r['precision']['directions sign']:7.3f} {r['median_position_error']:9.3f} "
               f"{sum(r['landmarks'].values()):9d}", file=out)
     return result
+
+
+def _cpu_s() -> float:
+    """User + system CPU seconds of this process, every thread included."""
+    import resource
+
+    ru = resource.getrusage(resource.RUSAGE_SELF)
+    return ru.ru_utime + ru.ru_stime
+
+
+def stream_rate_cost(plan: Any, rate: float, realism: str = "paper", seconds: float = 20.0, seed: int = 0,
+                     stream_size: tuple[int, int] | None = None) -> dict[str, float]:
+    """CPU per simulated second of a :class:`SimRobot` drive with the detection stream at ``rate`` Hz.
+
+    The robot drives ahead at 0.5 m/s (stopping at a wall) and sweeps its head +-60 deg every 6 s,
+    as in :func:`robot_drive`, with the preset's simulator settings (paper: noisy depth, 1280x720
+    full frames) and detector; the tracker's window is set by
+    :func:`reasonnav.realism.tune_tracker` for this rate. CPU is getrusage of the process.
+
+    Args:
+        plan: floor plan.
+        rate: detection-stream rate, Hz.
+        realism: ``easy`` or ``paper``.
+        seconds: simulated seconds.
+        seed: simulator and detector seed.
+        stream_size: (width, height) of the stream; None keeps the simulator's.
+
+    Returns:
+        ``sim_cpu_per_s`` (simulator step: physics, lidar, stream rendering and depth noise),
+        ``perception_cpu_per_s`` (detector, filters, tracker), ``total_cpu_per_s``, ``frames``,
+        ``perception_ms_per_frame``, ``window_frames`` and ``window_s`` (the tracker's hit window),
+        ``landmarks`` (confirmed at the end).
+    """
+    from reasonnav.realism import detector_config, sim_overrides, tune_tracker
+    from reasonnav.sim.robot import SimConfig, SimRobot
+
+    over = dict(sim_overrides(realism), camera_rate=float(rate))
+    if stream_size is not None:
+        over.update(camera_width=stream_size[0], camera_height=stream_size[1])
+    robot = SimRobot(plan, SimConfig(**over), seed=seed)
+    try:
+        det = SimDetector(robot.world.labels, detector_config(realism), seed=seed)
+        bank = MemoryBank()
+        stream = PerceptionStream(det, bank, floor_fn=robot.floor)
+        tune_tracker(stream.tracker.config, realism, rate)
+        robot.drive(0.5, 0.0, 0.0)
+        last = None
+        sim_cpu = perc_cpu = 0.0
+        frames = 0
+        t0 = robot.clock()
+        while robot.clock() - t0 < seconds:
+            phase = (robot.clock() - t0) / 6.0 * 2 * math.pi
+            robot.set_pan_tilt(math.radians(60.0) * math.sin(phase), 0.0)
+            c0 = _cpu_s()
+            robot.spin_once(0.02)
+            frame = robot.camera_frame()
+            c1 = _cpu_s()
+            sim_cpu += c1 - c0
+            if frame is None or frame.stamp == last:
+                continue
+            last = frame.stamp
+            stream.process(frame)
+            perc_cpu += _cpu_s() - c1
+            frames += 1
+        elapsed = robot.clock() - t0
+        window = stream.tracker.config.window
+    finally:
+        robot.close()
+    return {"rate": float(rate), "frames": float(frames), "sim_cpu_per_s": sim_cpu / elapsed,
+            "perception_cpu_per_s": perc_cpu / elapsed, "total_cpu_per_s": (sim_cpu + perc_cpu) / elapsed,
+            "perception_ms_per_frame": 1000.0 * perc_cpu / max(frames, 1), "window_frames": float(window),
+            "window_s": window / rate, "landmarks": float(len(bank.objects()))}
+
+
+def run_rate_comparison(rates: list[float], out: TextIO = sys.stdout, world_name: str = "hospital",
+                        realism: str = "paper", seconds: float = 20.0) -> list[dict[str, float]]:
+    """:func:`stream_rate_cost` at each rate; ratios against the first (a same-run baseline)."""
+    from reasonnav.sim.floorplan import load_floorplan
+
+    plan = load_floorplan(world_name)
+    rows = [stream_rate_cost(plan, r, realism=realism, seconds=seconds) for r in rates]
+    base = rows[0]["total_cpu_per_s"]
+    print(f"stream rate cost: {world_name}, --realism {realism}, SimRobot drive {seconds:g} s, CPU (getrusage) per "
+          "simulated second; ratio against the first row", file=out)
+    print(f"{'rate Hz':>7s} {'frames':>6s} {'sim CPU/s':>9s} {'percep CPU/s':>12s} {'total CPU/s':>11s} "
+          f"{'ratio':>6s} {'percep ms/frame':>15s} {'window':>12s} {'landmarks':>9s}", file=out)
+    for r in rows:
+        print(f"{r['rate']:7.1f} {r['frames']:6.0f} {r['sim_cpu_per_s']:9.3f} {r['perception_cpu_per_s']:12.3f} "
+              f"{r['total_cpu_per_s']:11.3f} {r['total_cpu_per_s'] / max(base, 1e-9):6.2f} "
+              f"{r['perception_ms_per_frame']:15.1f} {r['window_frames']:4.0f} = {r['window_s']:4.2f} s "
+              f"{r['landmarks']:9.0f}", file=out)
+    return rows
 
 
 if __name__ == "__main__":

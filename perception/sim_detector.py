@@ -76,9 +76,12 @@ class SimDetectorConfig:
             confusion (an elevator door reported as ``door``).
         grazing_cos: view cosines below this (but above ``min_view_cos``) are dropped with a
             probability rising linearly from 0 here to 1 at ``min_view_cos`` (grazing views).
-        occlusion_fill: a box whose visible pixels fill less than this share of it (partly hidden
-            behind something nearer) is dropped with a probability rising to 1 at an empty box;
-            people are exempt (their boxes are never full).
+        occlusion_visible: an object whose pixels are less than this share of its box's pixels
+            that are not behind it (the rest: something at least ``occluder_margin`` nearer, e.g. a
+            person in front of a door) is dropped with a probability rising linearly to 1 at
+            nothing visible. What shows through a doorway lies behind the door and does not count,
+            so an open door frame is not "occluded" by its own opening.
+        occluder_margin: metres nearer than the object's median depth for a pixel to occlude it.
         wall_door_rate: mean number per frame (Poisson) of wall or window panels reported as a
             ``door``: a door-wide column band of an unlabelled surface, its full visible height.
         wall_door_confidence: (low, high) score factor of those reports, times the door's peak.
@@ -104,7 +107,8 @@ class SimDetectorConfig:
     box_only: bool = False
     confusion: dict[str, dict[str, float]] = field(default_factory=dict)
     grazing_cos: float = 0.0
-    occlusion_fill: float = 0.0
+    occlusion_visible: float = 0.0
+    occluder_margin: float = 0.3
     wall_door_rate: float = 0.0
     wall_door_confidence: tuple[float, float] = (0.3, 0.8)
 
@@ -113,7 +117,27 @@ class SimDetectorConfig:
         """The ``paper`` realism preset: boxes only, OWL-ViT's confusions, grazing and occlusion misses.
 
         The paper's real-world failures are led by incorrect (33 %) and missed (27 %) detections
-        (Table 3); its detector is NanoOWL (OWL-ViT), which returns boxes and scores only.
+        (Table 3); its detector is NanoOWL (OWL-ViT), which returns boxes and scores only. The
+        miss model is set from that evidence rather than guessed harder:
+
+        * Incorrect detections come at least as often as misses (33 % vs 27 %), so per frame a
+          door is missed about as often as something else is reported as one (``bench
+          perception``: door recall 0.72, precision 0.81 in this preset, from 0.90 / 0.95 easy).
+        * OWL-ViT finds doors seen at moderate angles; a door turns into a sliver only past ~70
+          deg. Grazing misses therefore start at ``grazing_cos`` 0.3 (72.5 deg off the door's
+          normal) and reach certainty at ``min_view_cos`` 0.1 (84 deg), the easy preset's hard
+          limit. A door's angle is taken from the wall beside its frame (:meth:`wall_view_cos`):
+          the plane fitted to the door body mixes the frame with the open leaf behind it and reads
+          frontal doors at cos ~0.5.
+        * Occlusion is what hides the object, not a sparse box: a door frame's box is mostly
+          opening (fill < 0.5 in 65 % of unoccluded door views of the hospital drive), so the
+          test is the share of the box's pixels not behind the object that belong to it
+          (:meth:`visible_share`); OWL-ViT finds objects about half hidden, so misses start below
+          ``occlusion_visible`` 0.5 and are certain at nothing visible.
+        * ``drop_rate`` 0.12: random misses at any view (against 0.08 easy).
+
+        An earlier setting (``grazing_cos`` 0.45 on the door body's own plane fit, box fill
+        below 0.5 as "occlusion") kept door recall at 0.32: frontal, unoccluded doors were dropped.
         """
         return cls(
             drop_rate=0.12,
@@ -127,9 +151,9 @@ class SimDetectorConfig:
                 "room label": {POSTER: 0.08},
                 "elevator": {"door": 0.15},
             },
-            min_view_cos=0.15,
-            grazing_cos=0.45,
-            occlusion_fill=0.5,
+            min_view_cos=0.1,
+            grazing_cos=0.3,
+            occlusion_visible=0.5,
             wall_door_rate=0.08,
         )
 
@@ -158,7 +182,7 @@ class SimDetectorConfig:
 
     def __post_init__(self) -> None:
         for name in ("drop_rate", "poster_false_positive_rate", "poster_as_sign_fraction", "grazing_cos",
-                     "occlusion_fill"):
+                     "occlusion_visible"):
             v = getattr(self, name)
             if not 0.0 <= v <= 1.0:
                 raise ValueError(f"SimDetectorConfig.{name} must be within [0, 1], got {v}")
@@ -369,7 +393,7 @@ class SimDetector:
             f_d, f_o, f_v, ok = self._visibility(frame, local, box, label)
             if not ok:
                 continue
-            if self._missed(local, label):
+            if self._missed(frame, local, box, label, ids):
                 continue
             conf = cfg.peak_confidence.get(label, 0.5) * factor * f_d * f_o * f_v
             if cfg.confidence_noise > 0:
@@ -398,18 +422,76 @@ class SimDetector:
                 return reported
         return world_label
 
-    def _missed(self, local: np.ndarray, label: str) -> bool:
+    def _missed(self, frame: CameraFrame, local: np.ndarray, box: tuple[slice, slice], label: str,
+                ids: np.ndarray) -> bool:
         """Grazing-angle and occlusion misses (off unless configured; draws only when they apply)."""
         cfg = self.config
-        if cfg.grazing_cos > cfg.min_view_cos and self._view_cos < cfg.grazing_cos:
-            p_miss = (cfg.grazing_cos - self._view_cos) / (cfg.grazing_cos - cfg.min_view_cos)
+        view_cos = self._view_cos
+        if label == "door" and cfg.grazing_cos > cfg.min_view_cos and view_cos < cfg.grazing_cos:
+            # A door body is its frame plus the open leaf behind it, whose plane fit reads too
+            # oblique; the wall on either side of the frame gives the door's plane.
+            wall = self.wall_view_cos(frame, ids, box)
+            view_cos = view_cos if wall is None else wall
+        if cfg.grazing_cos > cfg.min_view_cos and view_cos < cfg.grazing_cos:
+            p_miss = min(1.0, (cfg.grazing_cos - view_cos) / (cfg.grazing_cos - cfg.min_view_cos))
             if self.rng.random() < p_miss:
                 return True
-        if cfg.occlusion_fill > 0 and label != "person":
-            fill = float(local.mean())
-            if fill < cfg.occlusion_fill and self.rng.random() < 1.0 - fill / cfg.occlusion_fill:
+        if cfg.occlusion_visible > 0 and float(local.mean()) < cfg.occlusion_visible:
+            visible = self.visible_share(frame, local, box)
+            if visible < cfg.occlusion_visible and self.rng.random() < 1.0 - visible / cfg.occlusion_visible:
                 return True
         return False
+
+    def wall_view_cos(self, frame: CameraFrame, ids: np.ndarray, box: tuple[slice, slice]) -> float | None:
+        """|cos| between the view ray and the plane of the unlabelled surface beside a box (None: too little).
+
+        Uses the columns just left and right of the box (a tenth of its width, at least 3 px) over
+        its middle half in height: for a door, the wall it sits in.
+        """
+        h, w = ids.shape
+        v0, v1 = box[0].start, box[0].stop
+        u0, u1 = box[1].start, box[1].stop
+        k = max(3, (u1 - u0) // 10)
+        rows = slice(v0 + (v1 - v0) // 4, v1 - (v1 - v0) // 4)
+        vs_all, us_all = [], []
+        for cols in (slice(max(0, u0 - k), u0), slice(u1, min(w, u1 + k))):
+            sub = ids[rows, cols]
+            if sub.size == 0:
+                continue
+            wall = np.isin(sub, list(self.world_labels), invert=True) & (sub >= 0)
+            vv, uu = np.nonzero(wall)
+            vs_all.append(vv + rows.start)
+            us_all.append(uu + cols.start)
+        if not vs_all:
+            return None
+        vs, us = np.concatenate(vs_all), np.concatenate(us_all)
+        d = frame.depth[vs, us]
+        ok = np.isfinite(d) & (d > 0.05)
+        if ok.sum() < 12:
+            return None
+        vs, us, d = vs[ok], us[ok], d[ok].astype(np.float64)
+        pts = unproject_pixels(frame, us, vs, d)
+        n = plane_normal(pts)
+        if n is None:
+            return None
+        ray = pts.mean(axis=0) - frame.world_T_cam[:3, 3]
+        ray /= max(np.linalg.norm(ray), 1e-9)
+        return abs(float(n @ ray))
+
+    def visible_share(self, frame: CameraFrame, local: np.ndarray, box: tuple[slice, slice]) -> float:
+        """Object pixels / (object pixels + pixels in its box at least ``occluder_margin`` nearer than it).
+
+        1 for an object nothing stands in front of, whatever its box's fill (a door frame's
+        opening shows the room behind it); falls as a nearer body covers it.
+        """
+        depth = frame.depth[box]
+        valid = np.isfinite(depth) & (depth > 0.05)  # 0 is a hole of the noisy depth model
+        own = depth[local & valid]
+        if own.size == 0:
+            return 1.0
+        near = ~local & valid & (depth < float(np.median(own)) - self.config.occluder_margin)
+        n_own = float(local.sum())
+        return n_own / (n_own + float(near.sum()))
 
     def _wall_doors(self, ids: np.ndarray, slices: list) -> list[Detection]:
         """Wall or window panels reported as doors: a column band of an unlabelled surface in view."""

@@ -27,6 +27,10 @@ class TrackerConfig:
         match_radius: metres; an observation joins a track whose centre is closer (paper: 1 m).
         min_hits: detections needed to enter the memory bank (paper: 3).
         window: frames those hits must fall within (paper: last 20 frames).
+        window_s: when set, the hits must instead fall within this many seconds (frame stamps on
+            the robot clock) before the newest frame, so the window spans the same time whatever
+            the stream's rate and whichever frames the stream leaf skipped (the paper's 20 frames at
+            15 FPS are 1.33 s; :func:`reasonnav.realism.tune_tracker` sets it in the paper preset).
         max_weight: the running mean weighs a new hit at least 1/max_weight, so a track follows
             a slowly moving person instead of freezing.
         approach_distance: metres in front of the object for the approach pose, per category;
@@ -43,6 +47,7 @@ class TrackerConfig:
     match_radius: float = 1.0
     min_hits: int = 3
     window: int = 20
+    window_s: float | None = None
     max_weight: int = 30
     approach_distance: dict[str, float] = field(default_factory=dict)
     door_plane_merge: bool = False
@@ -76,6 +81,7 @@ class Track:
     normal: np.ndarray
     size: np.ndarray
     hit_frames: deque[int]
+    hit_stamps: deque[float] = field(default_factory=deque)
     hits: int = 1
     confidence: float = 0.0
     approach_distance: float = 1.2
@@ -92,6 +98,10 @@ class Track:
         """Hits within the last ``window`` frames up to ``frame_index``."""
         return sum(1 for f in self.hit_frames if f > frame_index - window)
 
+    def recent_hits_s(self, now: float, window_s: float) -> int:
+        """Hits stamped within the last ``window_s`` seconds up to ``now`` (robot clock)."""
+        return sum(1 for s in self.hit_stamps if s > now - window_s - 1e-6)
+
 
 class Tracker:
     """Matches observations to tracks and writes confirmed tracks to a :class:`MemoryBank`."""
@@ -102,6 +112,7 @@ class Tracker:
         self.tracks: list[Track] = []
         self.frame_index = -1
         self.floor: int | None = None
+        self.now: float | None = None  # newest frame stamp seen (robot clock), for window_s
 
     def reset(self) -> None:
         """Forget every track (the bank is left alone)."""
@@ -127,12 +138,14 @@ class Tracker:
             keep.append(t)
         self.tracks = keep
 
-    def update(self, observations: list[Observation], floor: int = 0) -> list[Landmark]:
+    def update(self, observations: list[Observation], floor: int = 0, stamp: float | None = None) -> list[Landmark]:
         """Process one frame's observations (call once per frame, also with none).
 
         Args:
             observations: this frame's filtered observations.
             floor: the building floor; a change of floor clears the tracks.
+            stamp: the frame's time, robot-clock seconds (default: the newest observation's stamp,
+                else the last one seen); only ``window_s`` uses it.
 
         Returns:
             Landmarks created or updated in the bank by this frame.
@@ -140,11 +153,17 @@ class Tracker:
         cfg = self.config
         self.frame_index += 1
         fi = self.frame_index
+        if stamp is None and observations:
+            stamp = max(o.stamp for o in observations)
+        if stamp is not None:
+            self.now = stamp if self.now is None else max(self.now, stamp)
         if self.floor is not None and floor != self.floor:
             self.tracks = []
         self.floor = floor
         self._drop_orphans()
         self._follow_anchors()
+        if cfg.window_s is not None:  # forget stale tentative tracks before they can absorb a new sighting
+            self.tracks = [t for t in self.tracks if t.landmark_id is not None or self._recent(t, fi) > 0]
 
         # Greedy matching: all (observation, track) pairs of one category within the radius,
         # closest first, each used once.
@@ -178,7 +197,7 @@ class Tracker:
 
         changed = []
         for t in touched:
-            if t.landmark_id is None and t.recent_hits(fi, cfg.window) >= cfg.min_hits:
+            if t.landmark_id is None and self._recent(t, fi) >= cfg.min_hits:
                 lm = Landmark(id=self.bank.new_id(t.category), category=t.category, position=(0.0, 0.0, 0.0),
                               floor=floor)
                 t.landmark_id = lm.id
@@ -190,8 +209,14 @@ class Tracker:
                 self._write(t, lm)
                 changed.append(lm)
         # Unconfirmed tracks with no hit in the window are forgotten.
-        self.tracks = [t for t in self.tracks if t.landmark_id is not None or t.recent_hits(fi, cfg.window) > 0]
+        self.tracks = [t for t in self.tracks if t.landmark_id is not None or self._recent(t, fi) > 0]
         return changed
+
+    def _recent(self, t: Track, fi: int) -> int:
+        """Hits of ``t`` inside the hit window: the last ``window_s`` seconds when set, else ``window`` frames."""
+        if self.config.window_s is not None and self.now is not None:
+            return t.recent_hits_s(self.now, self.config.window_s)
+        return t.recent_hits(fi, self.config.window)
 
     def _on_door_plane(self, t: Track, obs: Observation) -> bool:
         """Whether a door observation lies in a door track's opening (either side of its plane)."""
@@ -225,6 +250,7 @@ class Tracker:
             normal=np.array([math.cos(obs.normal_yaw), math.sin(obs.normal_yaw)]),
             size=np.asarray(obs.size, dtype=float),
             hit_frames=deque([fi], maxlen=max(self.config.window, self.config.min_hits)),
+            hit_stamps=deque([obs.stamp], maxlen=max(self.config.window, self.config.min_hits)),
             confidence=obs.confidence,
             approach_distance=self._approach_distance(obs),
             last_stamp=obs.stamp,
@@ -245,6 +271,7 @@ class Tracker:
             t.normal = n
         t.size = (1.0 - w) * t.size + w * np.asarray(obs.size, dtype=float)
         t.hit_frames.append(fi)
+        t.hit_stamps.append(obs.stamp)
         t.confidence = max(t.confidence, obs.confidence)
         t.last_stamp = obs.stamp
         if obs.source_id is not None:

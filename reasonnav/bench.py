@@ -101,8 +101,21 @@ def _bench_perception(argv: list[str]) -> int:
     p.add_argument("--stream", action="append", metavar="WxH", help="compare detection-stream resolutions "
                    "instead (repeatable; the first is the baseline), e.g. --stream 320x240 --stream 160x120")
     p.add_argument("--world", default="hospital", help="built-in world or floor-plan file (default: hospital)")
+    p.add_argument("--rates", metavar="HZ,HZ", help="compare detection-stream rates instead: CPU per simulated "
+                   "second of a SimRobot drive in the --realism preset, e.g. --rates 5,15 (the first is the baseline)")
+    p.add_argument("--realism", default="paper", choices=("easy", "paper"), help="preset for --rates (default paper)")
     args = p.parse_args(argv)
-    from reasonnav.perception.bench import run_perception_bench, run_stream_comparison
+    from reasonnav.perception.bench import run_perception_bench, run_rate_comparison, run_stream_comparison
+
+    if args.rates:
+        try:
+            rates = [float(r) for r in args.rates.split(",")]
+            if not rates or any(not 0 < r <= 60 for r in rates):
+                raise ValueError
+        except ValueError:
+            p.error(f"--rates must be comma-separated rates in (0, 60] Hz, e.g. 5,15; got {args.rates!r}")
+        run_rate_comparison(rates, out=sys.stdout, world_name=args.world, realism=args.realism)
+        return 0
 
     if args.stream:
         from reasonnav.cli import parse_stream

@@ -60,11 +60,15 @@ def tune_tracker(config: Any, name: str, camera_rate: float) -> Any:
     """Set a :class:`~reasonnav.perception.tracker.TrackerConfig` for a preset (in place; returned).
 
     ``paper``: doors merge on their plane and opening (one landmark per door from either side),
-    and the hit window spans the paper's 1.3 s at the stream's rate (7 frames at 5 Hz, 20 at
-    15 FPS), never fewer frames than the hits it needs. ``easy`` leaves it as it is.
+    and the hit window is the paper's 1.33 s in robot-clock seconds (``window_s``), so it spans
+    the same time at any stream rate and when the tree's tick skips frames (a 15 Hz stream read
+    by a 10 Hz tick gives the tracker 10 frames a second). ``window`` is set to the frames that
+    time holds at ``camera_rate`` (7 at 5 Hz, 20 at 15 FPS, never fewer than the hits needed)
+    for the frame-count fallback and for reports. ``easy`` leaves it as it is.
     """
     if check_realism(name) == "paper":
         config.door_plane_merge = True
+        config.window_s = PAPER_TRACKER_WINDOW_S
         if camera_rate > 0:
             config.window = max(config.min_hits, round(PAPER_TRACKER_WINDOW_S * camera_rate))
     return config

@@ -80,6 +80,24 @@ def test_normalise_sign_text():
     assert ocr.normalise_sign_text("3O17 - 3024 Waitng,Public servlce") == "3017-3024 Waiting, Public service"
 
 
+@pytest.mark.parametrize(
+    ("read", "meant"),
+    [
+        # What the recogniser returned for rows 6 px high at 2 m (bench reading, 1280x720).
+        ("3017-3024 Waiting, Publle service", "3017-3024 Waiting, Public service"),
+        ("3017-3024 Waiting, Public servlec", "3017-3024 Waiting, Public service"),
+        ("3025-3041 Exam, Support, Stalts", "3025-3041 Exam, Support, Stairs"),
+        ("3025-3041 Exam, Sup0rt, Stals", "3025-3041 Exam, Support, Stairs"),
+        ("3005-3016Consultatlon", "3005-3016 Consultation"),
+        # Words far from every sign word stay as read; so do numbers.
+        ("3040-3060 Dermatology, Xylophone", "3040-3060 Dermatology, Xylophone"),
+        ("3017-3074 Wing", "3017-3074 Wing"),
+    ],
+)
+def test_look_alike_words_on_small_sign_text(read, meant):
+    assert ocr.normalise_sign_text(read) == meant
+
+
 @pytest.fixture(scope="module")
 def small_robot():
     from reasonnav.sim.robot import SimConfig, SimRobot

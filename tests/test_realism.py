@@ -166,6 +166,52 @@ def test_grazing_views_are_missed() -> None:
     assert kept[0] == 40 and kept[1] < 30
 
 
+def _door_frame(person_covers: float = 0.0, wall_slope: float = 0.0) -> CameraFrame:
+    """A 160x120 frame of a door frame (body 5: jambs and lintel at 2 m, the room 5 m behind its
+    opening) in a wall (body 9, unlabelled), optionally with a person (body 7) 1 m from the camera
+    in front of it, ``person_covers`` of the box's width wide (centred, from the lintel down, so
+    the lintel's ends and the jambs' feet still span the box); ``wall_slope``: metres of depth
+    per pixel column of the wall and door (a surface turned away)."""
+    h, w = 120, 160
+    seg = np.full((h, w), 9, np.int32)
+    us = np.arange(w, dtype=np.float32)
+    depth = np.tile(2.0 + wall_slope * (us - 80), (h, 1)).astype(np.float32)
+    seg[20:110, 50:110] = 5
+    seg[30:110, 58:102] = 9  # the opening shows the room behind
+    depth[30:110, 58:102] = 5.0
+    if person_covers > 0:
+        half = int(30 * person_covers)
+        seg[24:105, 80 - half:80 + half] = 7
+        depth[24:105, 80 - half:80 + half] = 1.0
+    return CameraFrame(np.zeros((h, w, 3), np.uint8), depth, (100.0, 100.0, 80.0, 60.0), np.eye(4), 0.0, seg)
+
+
+def test_occlusion_misses_count_what_stands_in_front_not_the_open_doorway() -> None:
+    cfg = SimDetectorConfig.ideal()
+    cfg.occlusion_visible = 0.5
+    labels = {5: "door", 7: "person"}
+    open_door = _door_frame()
+    det = SimDetector(labels, cfg, seed=0)
+    ids = open_door.segmentation == 5
+    assert ids[20:110, 50:110].mean() < 0.5  # a sparse box: the old fill test called this occluded
+    assert det.visible_share(open_door, ids[20:110, 50:110], (slice(20, 110), slice(50, 110))) == 1.0
+    assert sum(any(d.label == "door" for d in det.detect(open_door)) for _ in range(40)) == 40
+    hidden = _door_frame(person_covers=1.0)
+    kept = sum(any(d.label == "door" for d in det.detect(hidden)) for _ in range(40))
+    assert kept < 12  # hidden behind a person but for the lintel's ends and the jambs' feet: mostly missed
+
+
+def test_door_angle_comes_from_the_wall_beside_it() -> None:
+    det = SimDetector({5: "door"}, SimDetectorConfig.paper(), seed=0)
+    box = (slice(20, 110), slice(50, 110))
+    frontal = _door_frame()
+    turned = _door_frame(wall_slope=0.04)  # about 76 deg off the normal
+    c_front = det.wall_view_cos(frontal, frontal.segmentation, box)
+    c_turned = det.wall_view_cos(turned, turned.segmentation, box)
+    assert c_front is not None and c_front > 0.95
+    assert c_turned is not None and c_turned < 0.3
+
+
 # -- people -----------------------------------------------------------------------------------
 
 
@@ -221,6 +267,39 @@ def test_paper_people_wrong_share_is_honoured() -> None:
         people.answer("N1", WHERE.format(goal="Room 105"), Pose2D(2.0, 1.2, EAST), 1, float(i))
     wrong = sum(1 for e in people.log if not e["true"])
     assert 70 < wrong < 130
+
+
+def _door_seen_at(stamps: list[float], rate: float, tune_rate: float) -> bool:
+    """Whether a door seen in the frames at ``stamps`` (of a ``rate`` Hz stream) enters the bank."""
+    from reasonnav.perception.filters import Observation, approach_pose
+    from reasonnav.perception.landmarks import MemoryBank
+    from reasonnav.perception.tracker import Tracker, TrackerConfig
+    from reasonnav.realism import tune_tracker
+
+    bank = MemoryBank()
+    tracker = Tracker(bank, tune_tracker(TrackerConfig(), "paper", tune_rate))
+    hits = {round(s * rate) for s in stamps}
+    for k in range(round(rate * (max(stamps) + 0.5)) + 1):
+        t = k / rate
+        pos = (1.0, 2.0, 1.0)
+        seen = [Observation("door", "door", pos, -math.pi / 2, (1.0, 2.0), 0.5, t,
+                            approach=approach_pose(pos, -math.pi / 2, 1.2))] if k in hits else []
+        tracker.update(seen, stamp=t)
+    return bool(bank.objects("door"))
+
+
+@pytest.mark.parametrize("rate", [5.0, 10.0, 15.0, 30.0])
+def test_paper_hit_window_is_1_3_s_at_any_rate(rate: float) -> None:
+    # Three sightings within 1.2 s enter; the same three spread over 1.6 s do not, at every rate.
+    assert _door_seen_at([0.0, 0.6, 1.2], rate, rate)
+    assert not _door_seen_at([0.0, 0.8, 1.6], rate, rate)
+
+
+def test_paper_hit_window_follows_the_frames_the_tree_reads() -> None:
+    # A 15 Hz camera read by the tree's 10 Hz tick: the tracker gets 10 frames a second. A
+    # window of 20 frames would then span 2 s and let hits 1.5 s apart in; 1.33 s does not.
+    assert not _door_seen_at([0.0, 0.7, 1.5], rate=10.0, tune_rate=15.0)
+    assert _door_seen_at([0.0, 0.6, 1.2], rate=10.0, tune_rate=15.0)
 
 
 def test_paper_tracker_window_spans_the_papers_1_3_s() -> None:

@@ -36,10 +36,11 @@ def test_bench_vlm_against_a_refusing_server_stops_at_the_first_call(capsys):
 
 def test_figures_below_target_are_printed_as_such():
     out = io.StringIO()
-    res = {"label_acc_2m_30deg": 0.99, "sign_row_acc_1.2_1.5m": 0.90, "decision_grid_median_ms": 25.0}
+    res = {"label_acc_2m_30deg": 0.99, "label_acc_3m": 0.985, "sign_row_acc_1.2_2m": 0.90,
+           "decision_grid_median_ms": 25.0}
     below = check_targets(res, READING_TARGETS, out)
     text = out.getvalue()
-    assert below == ["sign rows 1.2-1.5 m", "decision median, path distances (what episodes use)"]
+    assert below == ["sign rows 1.2-2.0 m, 0-45 deg", "decision median, path distances (what episodes use)"]
     assert text.count("BELOW TARGET") == 2 and "99.0% (target >= 98%) OK" in text
     assert "25.00 (target <= 20) BELOW TARGET" in text
 

@@ -1,16 +1,20 @@
 """Offline backend benchmark: reading accuracy on simulator-rendered plates, and decision latency.
 
 * Labels: every room label of a floor plan, rendered by the simulator's camera model (pybullet tiny
-  renderer, :meth:`reasonnav.sim.world.SimWorld.render`) from 0.5-3 m and 0-45 deg off the plate's
-  normal; read by :func:`reasonnav.vlm.ocr.read_label` on a crop around the plate (as a detector box
-  would give) and on the full frame.
+  renderer, :meth:`reasonnav.sim.world.SimWorld.render`) in a full-resolution frame (the paper's
+  1280x720 unless told otherwise) from 0.5-3 m and 0-45 deg off the plate's normal; read by
+  :func:`reasonnav.vlm.ocr.read_label` on a crop around the plate (as a detector box would give)
+  and on the full frame.
 * Signs: every directional sign, rendered from 0.8-2 m and 0-45 deg; a row counts as right when both
   its arrow direction and its text are right.
+* Cost: CPU milliseconds per reading (getrusage of the process, so onnxruntime's threads count),
+  median over the views, and the CPU cost of rendering one full-resolution frame.
 * Decisions: median and 95th-percentile latency of :class:`reasonnav.vlm.reasoner.SymbolicReasoner`
   on a random 100-landmark memory bank, with and without an occupancy grid for path distances.
 
-Targets (reasonnav's own): labels exact in >= 98 % of crops up to 2 m and 30 deg; sign rows >= 95 %
-at 1.2-1.5 m; decision latency <= 20 ms median with path distances (the figure episodes use).
+Targets (issue 13: reading at a person's distance, in 1280x720 frames): labels exact in >= 98 % of
+crops up to 3 m (0-45 deg) and up to 2 m / 30 deg; sign rows >= 95 % at 1.2-2.0 m; decision latency
+<= 20 ms median with path distances (the figure episodes use).
 These are ``reasonnav bench reading``. ``reasonnav bench vlm`` (:func:`vlm_main`) drives the
 OpenAI-compatible backend against a server instead (:class:`FaultServer` for a loopback one with
 fault injection).
@@ -31,8 +35,21 @@ import numpy as np
 from reasonnav.perception.landmarks import CARDINALS, DOOR, FRONTIER, PERSON, SIGN, Landmark, Snapshot
 from reasonnav.types import OccupancyGrid, Pose2D
 
-#: The simulated D455 colour camera (reasonnav.sim.robot.SimConfig defaults).
-FULL_WIDTH, FULL_HEIGHT, HFOV, CAMERA_Z = 960, 720, math.radians(69.0), 1.45
+#: The simulated colour camera's full-resolution frame in the paper preset (the paper's 1280x720;
+#: ``SimConfig``'s easy default is 960x720 at the same field of view) and its height.
+FULL_WIDTH, FULL_HEIGHT, HFOV, CAMERA_Z = 1280, 720, math.radians(69.0), 1.45
+
+#: Distances (m) the bench renders labels and signs from.
+LABEL_DISTANCES: tuple[float, ...] = (0.5, 1.0, 1.5, 2.0, 2.5, 3.0)
+SIGN_DISTANCES: tuple[float, ...] = (0.8, 1.2, 1.5, 1.75, 2.0)
+
+
+def _cpu_s() -> float:
+    """User + system CPU seconds of this process, every thread included (onnxruntime's pool)."""
+    import resource
+
+    ru = resource.getrusage(resource.RUSAGE_SELF)
+    return ru.ru_utime + ru.ru_stime
 
 
 @dataclass
@@ -218,9 +235,26 @@ def bench_decisions(n_landmarks: int = 100, trials: int = 60, seed: int = 0) -> 
 
 
 def bench_reading(
-    world_name: str = "hospital", max_labels: int = 8, max_signs: int = 4, out: TextIO = sys.stdout
+    world_name: str = "hospital",
+    max_labels: int = 8,
+    max_signs: int = 4,
+    out: TextIO = sys.stdout,
+    width: int = FULL_WIDTH,
+    height: int = FULL_HEIGHT,
 ) -> dict[str, float]:
-    """Label and sign reading accuracy on simulator renders (see the module docstring)."""
+    """Label and sign reading accuracy on simulator renders (see the module docstring).
+
+    Args:
+        world_name: built-in floor plan whose plates are read.
+        max_labels: label plates read (the first ones by body id).
+        max_signs: signs read.
+        out: where to print.
+        width: full-resolution frame width, pixels.
+        height: full-resolution frame height, pixels.
+
+    Returns:
+        Accuracies (0..1) per figure, CPU milliseconds per reading and per rendered frame.
+    """
     from reasonnav.sim.floorplan import load_floorplan
     from reasonnav.sim.world import SimWorld
     from reasonnav.vlm import ocr
@@ -228,6 +262,14 @@ def bench_reading(
     plan = load_floorplan(world_name)
     world = SimWorld(plan)
     res: dict[str, float] = {}
+    render_cpu: list[float] = []
+
+    def render(plate: PlateView, dist: float, angle: float, crop: bool = True) -> np.ndarray:
+        t0 = _cpu_s()
+        img = render_plate(world, plate, dist, angle, width=width, height=height, crop=crop)
+        render_cpu.append((_cpu_s() - t0) * 1000.0)
+        return img
+
     try:
         labels = plates(world, "room label")[:max_labels]
         signs = plates(world, "directions sign")[:max_signs]
@@ -237,38 +279,41 @@ def bench_reading(
         misses: list[str] = []
         for k, lab in enumerate(labels):
             truth = lab.element.label_text
-            for dist in (0.5, 1.0, 1.5, 2.0, 2.5, 3.0):
+            for dist in LABEL_DISTANCES:
                 for deg in (0, 15, 30, 45):
                     sign = 1 if (k + deg) % 2 == 0 else -1  # alternate sides of the normal
                     if not view_is_free(world, lab, dist, sign * math.radians(deg)):
                         sign = -sign
                         if not view_is_free(world, lab, dist, sign * math.radians(deg)):
                             continue  # the camera would stand in a wall (narrow corridor)
-                    img = render_plate(world, lab, dist, sign * math.radians(deg))
-                    t0 = time.perf_counter()
+                    img = render(lab, dist, sign * math.radians(deg))
+                    t0 = _cpu_s()
                     r = ocr.read_label(img)
-                    lat.append((time.perf_counter() - t0) * 1000.0)
+                    lat.append((_cpu_s() - t0) * 1000.0)
                     ok = r.value == truth
                     grid_cells.setdefault((dist, deg), []).append(ok)
                     if not ok:
                         misses.append(f"label {truth} at {dist} m {sign * deg} deg read {r.value!r} ({r.reason})")
                     if dist in (1.0, 2.0) and deg in (0, 30):
-                        full = render_plate(world, lab, dist, sign * math.radians(deg), crop=False)
+                        full = render(lab, dist, sign * math.radians(deg), crop=False)
                         full_ok.append(ocr.read_label(full).value == truth)
         print(
-            f"Label reading on {len(labels)} plates of {world_name!r} (crops; rows: distance m, cols: angle deg)",
+            f"Label reading on {len(labels)} plates of {world_name!r} in {width}x{height} frames "
+            "(crops; rows: distance m, cols: angle deg)",
             file=out,
         )
         print("  dist " + " ".join(f"{d:>6d}" for d in (0, 15, 30, 45)), file=out)
-        for dist in (0.5, 1.0, 1.5, 2.0, 2.5, 3.0):
+        for dist in LABEL_DISTANCES:
             cells = [grid_cells.get((dist, d), []) for d in (0, 15, 30, 45)]
             print(
                 f"  {dist:4.1f} " + " ".join(f"{100.0 * sum(c) / len(c):5.0f}%" if c else "     -" for c in cells),
                 file=out,
             )
         inside = [ok for (d, a), v in grid_cells.items() if d <= 2.0 and a <= 30 for ok in v]
+        to3 = [ok for (d, _a), v in grid_cells.items() if d <= 3.0 for ok in v]
         allv = [ok for v in grid_cells.values() for ok in v]
         res["label_acc_2m_30deg"] = sum(inside) / max(len(inside), 1)
+        res["label_acc_3m"] = sum(to3) / max(len(to3), 1)
         res["label_acc_all"] = sum(allv) / max(len(allv), 1)
         res["label_acc_full_frame"] = sum(full_ok) / max(len(full_ok), 1)
         res["label_read_median_ms"] = statistics.median(lat) if lat else float("nan")
@@ -279,17 +324,17 @@ def bench_reading(
         sign_miss: list[str] = []
         for k, sg in enumerate(signs):
             truth_rows = [(r.arrow, r.text) for r in sg.element.rows]
-            for dist in (0.8, 1.2, 1.5, 2.0):
+            for dist in SIGN_DISTANCES:
                 for deg in (0, 20, 30, 45):
                     side = 1 if (k + deg) % 2 == 0 else -1
                     if not view_is_free(world, sg, dist, side * math.radians(deg)):
                         side = -side
                         if not view_is_free(world, sg, dist, side * math.radians(deg)):
                             continue
-                    img = render_plate(world, sg, dist, side * math.radians(deg))
-                    t0 = time.perf_counter()
+                    img = render(sg, dist, side * math.radians(deg))
+                    t0 = _cpu_s()
                     r = ocr.read_sign(img)
-                    sign_lat.append((time.perf_counter() - t0) * 1000.0)
+                    sign_lat.append((_cpu_s() - t0) * 1000.0)
                     for arrow, text in truth_rows:
                         ok = text in r.rows.get(arrow, [])
                         rows_ok.setdefault(dist, []).append(ok)
@@ -297,17 +342,25 @@ def bench_reading(
                             sign_miss.append(
                                 f"sign {sg.element.id} {dist} m {side * deg} deg: {arrow} {text!r} -> {r.rows}"
                             )
-        print(f"Sign rows (arrow and text right) on {len(signs)} signs, 0-45 deg:", file=out)
+        print(f"Sign rows (arrow and text right) on {len(signs)} signs, 0-45 deg, {width}x{height} frames:", file=out)
         for dist, v in sorted(rows_ok.items()):
-            print(f"  {dist:4.1f} m: {100.0 * sum(v) / len(v):5.1f}% of {len(v)} rows", file=out)
-        near = [ok for d, v in rows_ok.items() if 1.2 <= d <= 1.5 for ok in v]
-        res["sign_row_acc_1.2_1.5m"] = sum(near) / max(len(near), 1)
+            print(f"  {dist:4.2f} m: {100.0 * sum(v) / len(v):5.1f}% of {len(v)} rows", file=out)
+            res[f"sign_row_acc_{dist:g}m"] = sum(v) / len(v)
+        near = [ok for d, v in rows_ok.items() if 1.2 <= d <= 2.0 for ok in v]
+        res["sign_row_acc_1.2_2m"] = sum(near) / max(len(near), 1)
         res["sign_row_acc_all"] = sum(ok for v in rows_ok.values() for ok in v) / max(
             sum(len(v) for v in rows_ok.values()), 1
         )
         res["sign_read_median_ms"] = statistics.median(sign_lat) if sign_lat else float("nan")
+        res["render_median_ms"] = statistics.median(render_cpu) if render_cpu else float("nan")
         for m in sign_miss[:8]:
             print("  miss: " + m, file=out)
+        print(
+            f"Cost (CPU, median): label reading {res['label_read_median_ms']:.0f} ms, sign reading "
+            f"{res['sign_read_median_ms']:.0f} ms, rendering one {width}x{height} frame "
+            f"{res['render_median_ms']:.0f} ms",
+            file=out,
+        )
     finally:
         world.close()
     return res
@@ -316,7 +369,8 @@ def bench_reading(
 #: The offline figures' targets: (result key, description, target, higher is better).
 READING_TARGETS: tuple[tuple[str, str, float, bool], ...] = (
     ("label_acc_2m_30deg", "labels <= 2 m / 30 deg", 0.98, True),
-    ("sign_row_acc_1.2_1.5m", "sign rows 1.2-1.5 m", 0.95, True),
+    ("label_acc_3m", "labels <= 3 m, 0-45 deg", 0.98, True),
+    ("sign_row_acc_1.2_2m", "sign rows 1.2-2.0 m, 0-45 deg", 0.95, True),
     ("decision_grid_median_ms", "decision median, path distances (what episodes use)", 20.0, False),
 )
 
@@ -368,17 +422,21 @@ def check_targets(res: dict[str, float], targets: Any, out: TextIO) -> list[str]
     return below
 
 
-def run_vlm_bench(out: TextIO = sys.stdout, world_name: str = "hospital") -> dict[str, float]:
+def run_vlm_bench(
+    out: TextIO = sys.stdout, world_name: str = "hospital", width: int = FULL_WIDTH, height: int = FULL_HEIGHT
+) -> dict[str, float]:
     """The offline reader's figures (``reasonnav bench reading``): reading accuracy and decision latency.
 
     Args:
         out: where to print.
         world_name: built-in floor plan whose plates are read.
+        width: full-resolution frame width, pixels.
+        height: full-resolution frame height, pixels.
 
     Returns:
         The figures (accuracies in 0..1, latencies in milliseconds), plus ``below_target`` (a count).
     """
-    res = bench_reading(world_name, out=out)
+    res = bench_reading(world_name, out=out, width=width, height=height)
     res.update(bench_decisions())
     print(
         "Offline decision time (CPU, set_context + choose) on a 100-landmark bank: "
@@ -404,11 +462,20 @@ def reading_main(argv: list[str]) -> int:
     )
     p.add_argument("--world", default="hospital", help="built-in world whose plates are read (default: hospital)")
     p.add_argument("--map-only", action="store_true", help="only the decision-map legibility figures")
+    p.add_argument("--frame", default=f"{FULL_WIDTH}x{FULL_HEIGHT}", metavar="WxH",
+                   help=f"full-resolution frame size the plates are rendered in (default {FULL_WIDTH}x{FULL_HEIGHT}, "
+                   "the paper's camera; the easy preset's is 960x720)")
     p.add_argument("--strict", action="store_true", help="exit 1 when a figure is below its target")
     args = p.parse_args(argv)
+    try:
+        width, height = (int(v) for v in args.frame.lower().split("x"))
+        if not (64 <= width <= 4096 and 64 <= height <= 4096):
+            raise ValueError
+    except ValueError:
+        p.error(f"--frame must be WxH with sides 64-4096 pixels, e.g. 1280x720; got {args.frame!r}")
     below = 0.0
     if not args.map_only:
-        below += run_vlm_bench(out=sys.stdout, world_name=args.world)["below_target"]
+        below += run_vlm_bench(out=sys.stdout, world_name=args.world, width=width, height=height)["below_target"]
     legible = bench_map_legibility(out=sys.stdout)
     below += len(check_targets(legible, MAP_TARGETS, sys.stdout))
     return 1 if args.strict and below else 0

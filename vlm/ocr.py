@@ -461,7 +461,59 @@ def _fix_word(word: str) -> str:
             best = close[0]
             best = best.capitalize() if core[0].isupper() else best
             return word.replace(core, best)
+    # Several look-alike letters at once ("Publle", "servlec", "Stalts", "Sup0rt"), as small text
+    # a few pixels high reads: the known word nearest by a look-alike-weighted edit distance.
+    letters = sum(c.isalpha() for c in core)
+    if len(core) >= 4 and letters >= len(core) - 2:
+        near = _nearest_sign_word(core)
+        if near is not None:
+            near = near.capitalize() if core[0].isupper() or core[0] in _DIGIT_LOOKS else near
+            return word.replace(core, near)
     return word
+
+
+#: Glyph groups the recogniser confuses on text a few pixels high (thin verticals, round
+#: lower-case letters, ...). A substitution inside one group costs :data:`_LOOK_COST`.
+_LOOK_GROUPS: tuple[str, ...] = ("il1|!tfj", "ceoa0", "rt", "nmh", "uv", "s5", "bh", "gq9", "z2")
+_LOOK_COST, _INDEL_COST = 0.35, 0.7
+_DIGIT_LOOKS = "0152"
+
+
+def _sub_cost(a: str, b: str) -> float:
+    if a == b:
+        return 0.0
+    return _LOOK_COST if any(a in g and b in g for g in _LOOK_GROUPS) else 1.0
+
+
+def _look_distance(a: str, b: str) -> float:
+    """Edit distance from ``a`` to ``b`` where look-alike substitutions are cheap (lower-case inputs)."""
+    prev = [j * _INDEL_COST for j in range(len(b) + 1)]
+    for i, ca in enumerate(a, 1):
+        cur = [i * _INDEL_COST]
+        for j, cb in enumerate(b, 1):
+            cur.append(min(prev[j] + _INDEL_COST, cur[j - 1] + _INDEL_COST, prev[j - 1] + _sub_cost(ca, cb)))
+        prev = cur
+    return prev[-1]
+
+
+def _nearest_sign_word(core: str) -> str | None:
+    """The :data:`SIGN_WORDS` entry nearest ``core`` by :func:`_look_distance`, when near and unambiguous.
+
+    Accepted when its cost is at most ``0.2 * len + 0.25`` (about one look-alike per 3 letters,
+    or one dropped letter in a 5-letter word) and the runner-up costs at least 0.25 more.
+    """
+    low = core.lower()
+    scored = sorted(
+        (_look_distance(low, w), w) for w in SIGN_WORDS if abs(len(w) - len(low)) <= 2 and len(w) >= 4
+    )
+    if not scored:
+        return None
+    cost, best = scored[0]
+    if cost > 0.2 * len(best) + 0.25:
+        return None
+    if len(scored) > 1 and scored[1][0] < cost + 0.25:
+        return None
+    return best
 
 
 def normalise_sign_text(text: str) -> str:
@@ -486,6 +538,7 @@ def normalise_sign_text(text: str) -> str:
     )
     t = re.sub(r"(\d)\s*[-–—~]\s*([A-Za-z]?\d)", r"\1-\2", t)
     t = re.sub(r"^(\d{3,5}) (\d{3,5})\b", r"\1-\2", t)  # a range whose dash was lost
+    t = re.sub(r"(\d)([A-Za-z]{3,})", r"\1 \2", t)  # a lost space between a number and a word
     t = re.sub(r"\s*,\s*", ", ", t).strip(", ")
     return " ".join(_fix_word(w) for w in t.split(" "))
 
