@@ -26,7 +26,8 @@ def create_sign_subtree(config: object) -> py_trees.behaviour.Behaviour:
         children=[
             approach_with_recovery(config, standoff=config.sign_standoff, name="Approach sign"),  # type: ignore[attr-defined]
             create_recovery(
-                # Read from ~1.2 m: OCR of sign rows falls from 98 % at 1.2 m to 84 % at 1.5 m (bench vlm).
+                # Read from ~1.2 m: in 1280x720 frames (paper preset) rows read 100 % to 1.75 m and 91 % at
+                # 2 m (bench reading); the easy preset's 960x720 frames lose long rows sooner.
                 ApproachCloser(name="Face sign", landmark_key=keys.LANDMARK, fallback_key=None,
                                distance=config.sign_read_distance),  # type: ignore[attr-defined]
                 spin_recovery(),

@@ -1,0 +1,58 @@
+"""ConfirmSighting: the chosen landmark is still detected from close by, or the skill stops early.
+
+An open-vocabulary detector also reports things that are not there (the paper's "incorrect
+detection", its most common real-world failure: wall or window panels as doors, posters as
+signs). Three hits of the tracker can come from such reports; standing in front of the object,
+a real one is detected again within a few frames, a false one is not. Checking that costs a
+robot second or two instead of a whole label search (seven head poses) at a door that is not
+there.
+"""
+
+from __future__ import annotations
+
+from py_trees.common import Status
+
+from reasonnav.behaviors import keys
+from reasonnav.behaviors.base import RobotBehaviour
+
+
+class ConfirmSighting(RobotBehaviour):
+    """SUCCESS when the landmark was detected lately or is detected again within ``seconds``.
+
+    Uses the landmark's ``last_seen`` (robot clock, written by the tracker on every matched
+    detection), so it needs the low-level stream to run alongside; the head stays where it is
+    (after an approach, facing the object).
+
+    Args:
+        name: node name.
+        seconds: robot seconds to wait for a new detection (default 2.0: 10 stream frames at 5 Hz).
+        recent: a detection this many seconds before the leaf starts counts (default 1.0).
+    """
+
+    READS = (keys.LANDMARK,)
+    NEEDS = ("robot", "bank")
+
+    def __init__(self, name: str = "ConfirmSighting", seconds: float = 2.0, recent: float = 1.0) -> None:
+        super().__init__(name=name)
+        if seconds < 0 or recent < 0:
+            raise ValueError(f"ConfirmSighting: seconds and recent must be >= 0, got {seconds}, {recent}")
+        self.seconds = float(seconds)
+        self.recent = float(recent)
+        self._t0 = 0.0
+
+    def initialise(self) -> None:
+        """Start the wait."""
+        self._t0 = self.now()
+
+    def update(self) -> Status:
+        """SUCCESS on a recent or new detection; FAILURE when ``seconds`` pass without one."""
+        lm = self.landmark()
+        if lm is None:
+            return self.fail("no landmark to confirm")
+        if lm.last_seen >= self._t0 - self.recent:
+            self.feedback_message = f"{lm.id} seen {self.now() - lm.last_seen:.1f} s ago"
+            return Status.SUCCESS
+        if self.now() - self._t0 >= self.seconds:
+            return self.fail(f"{lm.id} not detected again from close by in {self.seconds:g} s: "
+                             "taken for a false detection", landmark=lm.id)
+        return Status.RUNNING
