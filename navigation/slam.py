@@ -6,14 +6,19 @@ robot's own noisy odometry and lidar scans only (never the simulator's truth):
 - **Front end** (every scan, at the lidar rate): the odometry increment since the last scan
   predicts the pose; point-to-line ICP of the scan's returns against a local map (the returns of
   the last ``local_keyframes`` keyframes, placed at their current estimates, with normals) corrects
-  it. A weak prior towards the prediction keeps directions the geometry does not constrain (a long
-  bare corridor) at the odometry's value instead of letting them slide.
+  it. The two are weighed by their covariances: the odometry's from its stated noise model
+  (``SlamConfig.odom_noise``, what a real base publishes with its odometry), the match's from its
+  residuals' information. So a bare corridor, which leaves the match free along it, keeps the
+  odometry's value there, and very good odometry is not overridden by a worse match.
 - **Keyframes**: every ``keyframe_distance`` metres or ``keyframe_angle`` radians the scan becomes a
   keyframe, a node of the pose graph, linked to the previous keyframe by the front end's relative
-  pose.
+  pose, with the covariance of the odometry since the last keyframe fused with the match's.
 - **Loop closures**: a new keyframe is matched against earlier keyframes near its estimate (not its
-  recent chain); an ICP result with enough inliers and a small residual adds a loop edge.
-- **Back end**: the pose graph (SE(2) ``BetweenFactorPose2`` edges, Huber-robust loop edges) is
+  recent chain); an ICP result with enough inliers, a small residual and enough information in
+  every direction is checked against the pose graph (chi-square gate on its disagreement with the
+  graph's estimate, weighed by gtsam's marginal covariance of the two keyframes) and then adds a
+  loop edge with the match's covariance.
+- **Back end**: the pose graph (SE(2) ``BetweenFactorPose2`` edges) is
   optimised with gtsam's Levenberg-Marquardt after each loop closure; when keyframes move by more
   than ``rebuild_shift`` metres the occupancy map is rebuilt from every keyframe's scan at its
   corrected pose (:meth:`OccupancyMapper.integrate` with a pose), and listeners are told the new
@@ -52,7 +57,18 @@ class SlamConfig:
         icp_iterations: Gauss-Newton iterations per match.
         icp_max_dist: metres; correspondences farther apart are ignored (front end).
         sigma_point: metres, noise of one point-to-line residual (weights the residuals).
-        prior_trans: metres, std of the front end's prior towards the odometry prediction.
+        icp_info_scale: the scan match's information (J^T W J of its residuals) is multiplied by this
+            before it is weighed against the odometry: neighbouring residuals are correlated (one
+            wall, one normal), so the raw sum is far more confident than the match is (measured on
+            the hospital: along a corridor the match errs 4 mm per 0.5 m where odometry errs 0.6 mm).
+            0 turns the scans off in the front end (dead reckoning; loop closures still correct).
+        odom_noise: the odometry's stated noise model, the std of one increment: (metres per metre
+            driven, radians per radian turned, radians of heading drift per metre). A real base
+            publishes this as its ``nav_msgs/Odometry`` covariance; the simulated robot passes its
+            ``SimConfig.odom_*`` (:meth:`SlamConfig.for_odometry`).
+        odom_slip: (wheel-slip events per metre, largest over-count fraction) of the same model.
+        odom_noise_scale: the stated model's stds are multiplied by this (error it does not state).
+        prior_trans: metres, smallest std of a scan's odometry prior (a robot standing still).
         prior_rot: radians, the same for heading.
         loop_search_radius: metres; earlier keyframes this close to a new keyframe are tried.
         loop_min_separation: keyframes; candidates must be at least this many keyframes back.
@@ -68,8 +84,16 @@ class SlamConfig:
         loop_search_window: metres either way of the coarse search when ICP from the estimate fails.
         loop_search_step: metres, its grid step.
         loop_search_angle: radians either way of its heading search (five headings).
-        odom_sigma: (metres, metres, radians) std of a keyframe-to-keyframe front-end edge.
-        loop_sigma: (metres, metres, radians) std of a loop-closure edge.
+        odom_sigma: (metres, metres, radians) smallest std of a keyframe-to-keyframe edge (its
+            covariance is the odometry accumulated since the last keyframe fused with the scan match).
+        loop_sigma: (metres, metres, radians) added to a loop match's own std (from its information).
+        loop_gate: chi-square (3 degrees of freedom) bound on a loop match's disagreement with the
+            pose graph, weighed by the graph's covariance of the two keyframes' relative pose
+            (gtsam marginals) and the match's: a closure the odometry chain cannot have drifted
+            to is false (16.3: 99.9 %). Counted as ``gated_loops``.
+        loop_huber: Huber threshold (in stds) of loop edges in the optimisation; 0: plain Gaussian
+            (the gate already rejects outliers, and a Huber loss would let a true closure after a long
+            unexplored stretch, many of its own stds from the drifted chain, pull only weakly).
         rebuild_shift: metres; the map is rebuilt when an optimisation moves a keyframe this far.
     """
 
@@ -80,8 +104,12 @@ class SlamConfig:
     icp_iterations: int = 8
     icp_max_dist: float = 0.3
     sigma_point: float = 0.02
-    prior_trans: float = 0.05
-    prior_rot: float = 0.02
+    icp_info_scale: float = 1.0
+    odom_noise: tuple[float, float, float] = (0.005, 0.005, 0.001)
+    odom_slip: tuple[float, float] = (0.0, 0.0)
+    odom_noise_scale: float = 2.0
+    prior_trans: float = 2e-4
+    prior_rot: float = 1e-4
     loop_search_radius: float = 3.0
     loop_min_separation: int = 30
     loop_max_dist: float = 0.6
@@ -93,9 +121,28 @@ class SlamConfig:
     loop_search_window: float = 0.8
     loop_search_step: float = 0.2
     loop_search_angle: float = 0.06
-    odom_sigma: tuple[float, float, float] = (0.02, 0.02, 0.01)
-    loop_sigma: tuple[float, float, float] = (0.03, 0.03, 0.01)
+    odom_sigma: tuple[float, float, float] = (0.0005, 0.0005, 0.0002)
+    loop_sigma: tuple[float, float, float] = (0.01, 0.01, 0.003)
+    loop_gate: float = 16.3
+    loop_huber: float = 0.0
     rebuild_shift: float = 0.03
+
+    @classmethod
+    def for_odometry(cls, trans: float, rot: float, drift: float, slip_rate: float = 0.0, slip_frac: float = 0.0,
+                     **overrides: object) -> SlamConfig:
+        """Settings for an odometry with this stated noise model (``SimConfig.odom_*``)."""
+        return cls(odom_noise=(trans, rot, drift), odom_slip=(slip_rate, slip_frac), **overrides)
+
+    def odometry_cov(self, inc: np.ndarray) -> np.ndarray:
+        """3x3 covariance (robot frame of the increment's start) of an odometry increment (x, y, yaw)."""
+        tr, rot, drift = self.odom_noise
+        rate, frac = self.odom_slip
+        k = self.odom_noise_scale**2
+        d = math.hypot(inc[0], inc[1])
+        # Slip over-counts the motion by up to ``frac`` (uniform) in ``rate`` events per metre.
+        var_t = k * ((tr * d) ** 2 + rate * d * (frac * d) ** 2 / 3.0) + self.prior_trans**2
+        var_r = k * (rot * abs(inc[2]) + drift * d) ** 2 + self.prior_rot**2
+        return np.diag([var_t, var_t, var_r])
 
     def validate(self) -> None:
         """Raise :class:`SlamError` naming the first bad field."""
@@ -106,9 +153,20 @@ class SlamConfig:
         for name in ("local_keyframes", "point_stride", "icp_iterations"):
             if int(getattr(self, name)) < 1:
                 raise SlamError(f"SlamConfig.{name} must be >= 1, got {getattr(self, name)!r}")
+        for name in ("icp_info_scale", "odom_noise_scale", "loop_gate", "loop_huber"):
+            if not getattr(self, name) >= 0:
+                raise SlamError(f"SlamConfig.{name} must be >= 0, got {getattr(self, name)!r}")
+        if min(self.odom_noise) < 0 or min(self.odom_slip) < 0:
+            raise SlamError(f"SlamConfig.odom_noise / odom_slip must be >= 0, got {self.odom_noise} / {self.odom_slip}")
 
 
 # -- SE(2) helpers ---------------------------------------------------------------------------
+
+def _rot3(yaw: float) -> np.ndarray:
+    """3x3 block diag(R(yaw), 1): an (x, y, yaw) vector or covariance from a body frame to the map."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
 
 def compose(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Pose composition a (+) b of poses (x, y, yaw)."""
@@ -184,7 +242,7 @@ class LocalMap:
         self.tree = cKDTree(pts) if len(pts) else None
 
     def match(self, pts: np.ndarray, guess: np.ndarray, max_dist: float, iterations: int, sigma: float,
-              prior: np.ndarray | None = None, inlier_dist: float = 0.05) -> MatchResult:
+              prior: np.ndarray | None = None, inlier_dist: float = 0.05, scale: float = 1.0) -> MatchResult:
         """Point-to-line ICP of robot-frame ``pts`` from ``guess`` (Gauss-Newton, Huber weights).
 
         Args:
@@ -195,6 +253,7 @@ class LocalMap:
             sigma: metres, residual noise.
             prior: 3x3 information of a prior towards ``guess`` (None: no prior).
             inlier_dist: metres, for the inlier fraction reported.
+            scale: the residuals' information is multiplied by this against the prior's.
 
         Returns:
             The match (the guess itself when there is nothing to match).
@@ -223,6 +282,8 @@ class LocalMap:
             H = (J * w[:, None]).T @ J
             info = H
             g = (J * w[:, None]).T @ r
+            if scale != 1.0:
+                H, g = H * scale, g * scale
             if prior is not None:
                 e = x - guess
                 e[2] = wrap_angle(e[2])
@@ -281,6 +342,7 @@ class SlamStats:
     weak_matches: int = 0
     coarse_searches: int = 0
     degenerate_loops: int = 0
+    gated_loops: int = 0
     resets: int = 0
     # SLAM's own CPU seconds; integrating scans into the map (paid without SLAM too) is cpu_integrate_s.
     cpu_s: float = 0.0
@@ -324,7 +386,10 @@ class Slam2D:
     def reset(self) -> None:
         """A new map and pose graph (a new floor); the pose estimate carries on."""
         self.keyframes: list[Keyframe] = []
-        self._edges: list[tuple[int, int, np.ndarray, bool]] = []  # (i, j, z_ij, is_loop)
+        # (i, j, z_ij, is_loop, covariance of z_ij in j's frame)
+        self._edges: list[tuple[int, int, np.ndarray, bool, np.ndarray]] = []
+        self._acc_cov = np.zeros((3, 3))  # odometry covariance accumulated since the last keyframe
+        self._last_info = np.zeros((3, 3))  # the last scan match's (scaled) information, map frame
         self._local: LocalMap | None = None
         self._local_key: tuple[int, int] | None = None
         self._next_loop = -math.inf
@@ -382,17 +447,26 @@ class Slam2D:
         cfg = self.config
         o = np.array(odom.as_tuple(), dtype=float)
         if self._pose is None:
+            inc = np.zeros(3)
             pred = o.copy()
         else:
-            pred = compose(self._pose, between(self._last_odom, o))
+            inc = between(self._last_odom, o)
+            pred = compose(self._pose, inc)
+        # The odometry increment's covariance (its stated model), into the map frame as a prior.
+        cov = cfg.odometry_cov(inc)
+        R = _rot3(self._pose[2] if self._pose is not None else o[2])
+        self._acc_cov = self._acc_cov + cov  # translation noise is isotropic: the frame does not matter
         pts = scan_points(scan, cfg.point_stride)
         pose = pred
+        self._last_info = np.zeros((3, 3))
         if self.keyframes:
             local = self._local_map()
-            prior = np.diag([1 / cfg.prior_trans**2, 1 / cfg.prior_trans**2, 1 / cfg.prior_rot**2])
-            m = local.match(pts, pred, cfg.icp_max_dist, cfg.icp_iterations, cfg.sigma_point, prior=prior)
+            prior = np.linalg.inv(R @ cov @ R.T)
+            m = local.match(pts, pred, cfg.icp_max_dist, cfg.icp_iterations, cfg.sigma_point, prior=prior,
+                            scale=cfg.icp_info_scale)
             if m.inliers >= 0.3 and np.isfinite(m.rmse):
                 pose = m.pose
+                self._last_info = m.info * cfg.icp_info_scale
             else:
                 self.stats.weak_matches += 1
         t1 = time.process_time()
@@ -422,7 +496,13 @@ class Slam2D:
                       stamp=scan.stamp)
         if self.keyframes:
             prev = self.keyframes[-1]
-            self._edges.append((prev.id, kf.id, between(prev.pose, pose), False))
+            # Two estimates of the step: the odometry since the last keyframe and the scan match
+            # against the local map (information in the new keyframe's frame); fused, plus a floor.
+            B = _rot3(pose[2])
+            info = B.T @ self._last_info @ B + np.linalg.inv(self._acc_cov)
+            cov = np.linalg.inv(info) + np.diag(np.square(self.config.odom_sigma))
+            self._edges.append((prev.id, kf.id, between(prev.pose, pose), False, cov))
+        self._acc_cov = np.zeros((3, 3))
         self.keyframes.append(kf)
         self.stats.keyframes += 1
         if scan.stamp >= self._next_loop:
@@ -488,10 +568,51 @@ class Slam2D:
         if float(np.linalg.eigvalsh(m2.info[:2, :2])[0]) < cfg.loop_min_information:
             self.stats.degenerate_loops += 1
             return False
-        self._edges.append((j, kf.id, between(self.keyframes[j].pose, m2.pose), True))
+        # The match's covariance (map frame): its scaled information, plus a floor.
+        info = m2.info * max(cfg.icp_info_scale, 1e-3)
+        Bk = _rot3(m2.pose[2])
+        cov_map = np.linalg.inv(info + np.eye(3) * 1e-9) + Bk @ np.diag(np.square(cfg.loop_sigma)) @ Bk.T
+        # A closure the pose graph's own uncertainty cannot explain is a false match (a look-alike
+        # place): chi-square gate on its disagreement with the graph's estimate.
+        if cfg.loop_gate > 0 and not self._consistent(j, kf, m2.pose, cov_map):
+            self.stats.gated_loops += 1
+            return False
+        z = between(self.keyframes[j].pose, m2.pose)
+        Bz = _rot3(m2.pose[2])
+        # Relative-pose covariance in the later keyframe's frame; the earlier one is held fixed.
+        self._edges.append((j, kf.id, z, True, Bz.T @ cov_map @ Bz))
         self._loop_pairs.add((j, kf.id))
         self.stats.loop_closures += 1
         return True
+
+    def _consistent(self, j: int, kf: Keyframe, matched: np.ndarray, cov_match: np.ndarray) -> bool:
+        """Whether a loop match of ``kf`` onto keyframe ``j`` agrees with the pose graph (chi-square gate)."""
+        import gtsam
+
+        graph, values = self._graph()
+        try:
+            keys = gtsam.KeyVector()
+            keys.append(j)
+            keys.append(kf.id)
+            joint = gtsam.Marginals(graph, values).jointMarginalCovariance(keys).fullMatrix()
+        except RuntimeError:  # an indeterminate graph: no covariance to gate with
+            return True
+        pj, pi = self.keyframes[j].pose, kf.pose
+        Bj, Bi = _rot3(pj[2]), _rot3(pi[2])  # gtsam's tangent space is the pose's own frame
+        s_jj, s_ii, s_ji = Bj @ joint[:3, :3] @ Bj.T, Bi @ joint[3:, 3:] @ Bi.T, Bj @ joint[:3, 3:] @ Bi.T
+        # The match predicts kf's pose as pj (+) z: its error moves with pj's, lever arm included.
+        z = between(pj, matched)
+        c, s = math.cos(pj[2]), math.sin(pj[2])
+        Jj = np.array([[1.0, 0.0, -(s * z[0] + c * z[1])], [0.0, 1.0, c * z[0] - s * z[1]], [0.0, 0.0, 1.0]])
+        cov = Jj @ s_jj @ Jj.T + s_ii - Jj @ s_ji - s_ji.T @ Jj.T + cov_match
+        nu = matched - pi
+        nu[2] = wrap_angle(nu[2])
+        try:
+            chi2 = float(nu @ np.linalg.solve(cov, nu))
+        except np.linalg.LinAlgError:
+            return True
+        self.stats.extra["last_loop_chi2"] = round(chi2, 2)
+        return chi2 <= self.config.loop_gate
 
     def _coarse_search(self, sub: LocalMap, pts: np.ndarray, guess: np.ndarray) -> np.ndarray:
         cfg = self.config
@@ -519,18 +640,7 @@ class Slam2D:
 
         t0 = time.process_time()
         cfg = self.config
-        graph = gtsam.NonlinearFactorGraph()
-        values = gtsam.Values()
-        odo = gtsam.noiseModel.Diagonal.Sigmas(np.array(cfg.odom_sigma))
-        loop = gtsam.noiseModel.Robust.Create(gtsam.noiseModel.mEstimator.Huber.Create(1.345),
-                                              gtsam.noiseModel.Diagonal.Sigmas(np.array(cfg.loop_sigma)))
-        k0 = self.keyframes[0].pose
-        graph.add(gtsam.PriorFactorPose2(0, gtsam.Pose2(*k0), gtsam.noiseModel.Diagonal.Sigmas(
-            np.array([1e-4, 1e-4, 1e-5]))))
-        for k in self.keyframes:
-            values.insert(k.id, gtsam.Pose2(*k.pose))
-        for i, j, z, is_loop in self._edges:
-            graph.add(gtsam.BetweenFactorPose2(i, j, gtsam.Pose2(*z), loop if is_loop else odo))
+        graph, values = self._graph()
         params = gtsam.LevenbergMarquardtParams()
         params.setMaxIterations(20)
         result = gtsam.LevenbergMarquardtOptimizer(graph, values, params).optimize()
@@ -556,6 +666,25 @@ class Slam2D:
         if moved:
             for fn in self.listeners:
                 fn(moved)
+
+    def _graph(self) -> tuple[object, object]:
+        """The pose graph as gtsam factors and the current keyframe poses."""
+        import gtsam
+
+        graph = gtsam.NonlinearFactorGraph()
+        values = gtsam.Values()
+        huber = gtsam.noiseModel.mEstimator.Huber.Create(self.config.loop_huber) if self.config.loop_huber > 0 else None
+        k0 = self.keyframes[0].pose
+        graph.add(gtsam.PriorFactorPose2(0, gtsam.Pose2(*k0), gtsam.noiseModel.Diagonal.Sigmas(
+            np.array([1e-4, 1e-4, 1e-5]))))
+        for k in self.keyframes:
+            values.insert(k.id, gtsam.Pose2(*k.pose))
+        for i, j, z, is_loop, cov in self._edges:
+            model = gtsam.noiseModel.Gaussian.Covariance(cov)
+            if is_loop and huber is not None:
+                model = gtsam.noiseModel.Robust.Create(huber, model)
+            graph.add(gtsam.BetweenFactorPose2(i, j, gtsam.Pose2(*z), model))
+        return graph, values
 
     def rebuild_map(self) -> None:
         """Rebuild the occupancy map from every keyframe's scan at its current pose."""

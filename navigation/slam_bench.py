@@ -208,6 +208,7 @@ def slam_drive(plan: Any, distance: float, noise: str = "default", seed: int = 0
             "map_rebuilds": st.map_rebuilds,
             "weak_matches": st.weak_matches,
             "degenerate_loops": st.degenerate_loops,
+            "gated_loops": st.gated_loops,
             "coarse_searches": st.coarse_searches,
             "cpu_match_s": round(st.cpu_match_s, 2),
             "cpu_loop_s": round(st.cpu_loop_s, 2),
@@ -268,7 +269,7 @@ def main(argv: list[str] | None = None) -> int:
             print("  " + json.dumps(rows[-1]), flush=True)  # each row as soon as it is measured
     cols = ["world", "noise", "distance_m", "slam_ate_rmse_m", "slam_ate_max_m", "odom_ate_rmse_m", "odom_ate_max_m",
             "slam_map_iou", "odom_map_iou", "truth_pose_map_iou", "slam_cpu_per_scan_ms", "slam_cpu_share",
-            "loop_closures", "map_rebuilds",
+            "loop_closures", "gated_loops", "map_rebuilds",
             "weak_matches"]
     print("| " + " | ".join(cols) + " |")
     print("|" + "---|" * len(cols))

@@ -36,6 +36,8 @@ COMPONENTS: list[tuple[str, tuple[str, ...]]] = [
     ("tracker + memory bank", ("reasonnav.perception.tracker.Tracker.update",)),
     ("mapping: scan integration", ("reasonnav.navigation.mapping.OccupancyMapper.integrate",)),
     ("mapping: grid snapshot", ("reasonnav.navigation.mapping.OccupancyMapper.grid",)),
+    # Only with SimConfig.slam (0 otherwise); its scan integration is counted under "mapping" above.
+    ("SLAM (matching, pose graph)", ("reasonnav.navigation.slam.Slam2D.update",)),
     ("inflation", ("reasonnav.navigation.costmap.inflate",)),
     ("planner", ("reasonnav.navigation.planner.plan_path",)),
     ("frontiers", ("reasonnav.perception.frontiers.extract_frontiers",)),

@@ -315,9 +315,11 @@ class SimRobot:
         #: The robot's own SLAM (``SimConfig.slam``), or None when the pose is raw odometry.
         self.slam: Any | None = None
         if c.slam:
-            from reasonnav.navigation.slam import Slam2D
+            from reasonnav.navigation.slam import Slam2D, SlamConfig
 
-            self.slam = Slam2D(self.mapper)
+            # The odometry's stated noise model, as a real base states it in its odometry covariance.
+            self.slam = Slam2D(self.mapper, SlamConfig.for_odometry(
+                c.odom_trans_noise, c.odom_rot_noise, c.odom_drift_noise, c.odom_slip_rate, c.odom_slip_frac))
         self.navigator: Any | None = None
         try:
             from reasonnav.navigation.navigator import NavConfig, Navigator

@@ -95,10 +95,10 @@ def test_loop_around_a_block_closes_and_beats_raw_odometry(tmp_path: Path) -> No
 
 
 def test_landmark_read_before_the_closure_stays_at_its_door(tmp_path: Path) -> None:
-    # Dead-reckoning front end (a prior far stronger than the scans): drift piles up along the lap
+    # Dead-reckoning front end (the scans switched off in it): drift piles up along the lap
     # and only the loop closure corrects it, so the anchored landmark must move to stay right.
     plan = ring_plan(tmp_path)
-    slam_cfg = SlamConfig(prior_trans=1e-4, prior_rot=1e-5)
+    slam_cfg = SlamConfig(icp_info_scale=0.0)
     drifty = {**DRIFTY, "odom_drift_noise": 0.04}
     robot = SimRobot(plan, SimConfig(camera_rate=0.0, slam=True, **drifty), seed=3)
     robot.slam.config = slam_cfg
@@ -212,3 +212,52 @@ def test_bench_slam_refuses_bad_input_and_reports_both_estimates(tmp_path: Path,
                 "odom_map_iou", "slam_cpu_per_scan_ms"):
         assert row[key] >= 0, key
     assert row["slam_map_iou"] > 0.8
+
+
+def test_front_end_weighs_good_odometry_above_a_weaker_scan_match() -> None:
+    from reasonnav.navigation.slam import LocalMap, _rot3, point_normals
+
+    # A corridor: two long walls (they fix y and yaw, not x) and one door jamb that does fix x,
+    # drawn 3 cm off in the map (a map error). With the odometry's covariance as the prior, the
+    # match keeps the odometry's x (good odometry is not overridden by a weakly constrained match)
+    # and still corrects y from the walls over a few scans; with a weak 5 cm prior the jamb drags x
+    # by centimetres (the front end before the odometry was weighed by its covariance).
+    xs = np.linspace(-6, 6, 241)
+    walls = np.concatenate([np.column_stack([xs, np.full_like(xs, y)]) for y in (1.2, -1.2)])
+    jamb = np.column_stack([np.full(15, 2.0), np.linspace(1.2, 0.5, 15)])
+    scan = np.concatenate([walls, jamb])  # what the robot sees, in its frame, at the true pose 0
+    normals, flat = point_normals(np.concatenate([walls, jamb + [0.03, 0.0]]))
+    target = LocalMap(np.concatenate([walls, jamb + [0.03, 0.0]])[flat], normals[flat])
+    pred = np.array([0.0, 0.02, 0.0])  # odometry's prediction: right along x, 2 cm off across
+    cfg = SlamConfig()
+    prior = np.linalg.inv(_rot3(0.0) @ cfg.odometry_cov(np.array([0.06, 0.0, 0.0])) @ _rot3(0.0).T)
+    weak = target.match(scan, pred, 0.3, 10, cfg.sigma_point, prior=np.diag([1 / 0.05**2, 1 / 0.05**2, 1 / 0.02**2]))
+    pose = pred
+    for _ in range(10):  # ten scans standing in the same place (the prior of a 6 cm step each time)
+        pose = target.match(scan, pose, 0.3, 10, cfg.sigma_point, prior=prior).pose
+    print(f"odometry-weighted after 10 scans: {pose}, weak prior: {weak.pose}")
+    assert abs(pose[0]) < 0.01 and abs(pose[1]) < 0.003
+    assert weak.pose[0] > 0.02
+
+
+def test_a_loop_match_the_pose_graph_cannot_explain_is_gated(tmp_path: Path) -> None:
+    # After a lap with default odometry the graph knows both ends of the loop to about a centimetre:
+    # the true closure passes the chi-square gate; the same match slid 0.35 m along the corridor (the
+    # false closure once seen on the hospital at 356 m) does not.
+    plan = ring_plan(tmp_path)
+    robot = SimRobot(plan, SimConfig(camera_rate=0.0, slam=True), seed=4)
+    try:
+        for wp in LAP:
+            drive_to(robot, wp)
+        slam = robot.slam
+        assert slam.stats.loop_closures >= 1
+        kf = slam.keyframes[-1]
+        j = slam.nearest_keyframe((float(kf.pose[0]), float(kf.pose[1])))
+        if kf.id - j < slam.config.loop_min_separation:
+            j = 0
+        cov = np.diag([0.01**2, 0.01**2, 0.003**2])
+        assert slam._consistent(j, kf, kf.pose.copy(), cov)
+        slid = kf.pose + np.array([0.35, 0.0, 0.0])
+        assert not slam._consistent(j, kf, slid, cov)
+    finally:
+        robot.close()
