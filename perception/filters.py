@@ -322,6 +322,27 @@ def surround_points(frame: CameraFrame, det: Detection, ref_depth: float, config
     return unproject_pixels(frame, us[idx], vs[idx], ds[idx])
 
 
+def surround_depth(frame: CameraFrame, det: Detection, config: FilterConfig) -> float | None:
+    """Median valid depth in the bands just left and right of the box (the wall a door is set in), or None.
+
+    The bands span the box's middle half in height, ``0.3 x`` its width (6-30 px) wide, 3 px out.
+    """
+    u0, v0, u1, v1 = det.box
+    bw = float(np.clip(0.3 * det.width_px, 6.0, 30.0))
+    h = v1 - v0
+    rows = (int(np.clip(math.floor(v0 + 0.25 * h), 0, frame.height)), int(np.clip(math.ceil(v1 - 0.25 * h), 0,
+                                                                                    frame.height)))
+    found = []
+    for ra, rc in ((u0 - 3.0 - bw, u0 - 3.0), (u1 + 3.0, u1 + 3.0 + bw)):
+        a0, a1 = int(np.clip(math.floor(ra), 0, frame.width)), int(np.clip(math.ceil(rc), 0, frame.width))
+        if a1 <= a0 or rows[1] <= rows[0]:
+            continue
+        d = frame.depth[rows[0]:rows[1], a0:a1]
+        found.append(d[np.isfinite(d) & (d > config.min_depth) & (d < config.max_depth)])
+    vals = np.concatenate(found) if found else np.zeros(0)
+    return float(np.median(vals)) if len(vals) >= config.min_valid_pixels else None
+
+
 def ray_plane_point(frame: CameraFrame, u: float, v: float, normal: np.ndarray, point: np.ndarray) -> np.ndarray | None:
     """Where the ray through pixel (u, v) meets a plane; None if (nearly) parallel or behind."""
     o = frame.world_T_cam[:3, 3]
@@ -450,8 +471,16 @@ def filter_detection(det: Detection, frame: CameraFrame, config: FilterConfig) -
     camera = frame.world_T_cam[:3, 3]
     # The object's surface plane: (normal, point) or None.
     plane: tuple[np.ndarray, np.ndarray] | None = None
+    # The depth the object's plane is looked for at. A box without a mask over an open doorway
+    # holds mostly the room behind it (its central half can be 5 m past the door): the wall the
+    # door is set in, just beside the box, gives the depth instead.
+    ref_depth = float(np.percentile(ds, 25))
+    if det.mask is None and filt.plane_source == "surround":
+        wall = surround_depth(frame, det, config)
+        if wall is not None and wall < ref_depth:
+            ref_depth = wall
     if filt.plane_source == "surround":
-        plane = ransac_plane(surround_points(frame, det, float(np.percentile(ds, 25)), config))
+        plane = ransac_plane(surround_points(frame, det, ref_depth, config))
     else:
         # Keep the offset inside small boxes (far objects); the paper's 20 px is for 1280x720.
         off = min(config.normal_offset_px, 0.4 * det.width_px, 0.4 * det.height_px)
@@ -462,6 +491,8 @@ def filter_detection(det: Detection, frame: CameraFrame, config: FilterConfig) -
                 plane = (n, unproject_pixels(frame, np.array([uc]), np.array([vc]), np.array([dc]))[0])
     if plane is None and filt.normal_mode == "surface":
         plane = ransac_plane(_object_points(frame, us, vs, ds, config))
+    if det.mask is None and plane is not None and filt.plane_source == "surround":
+        depth = ref_depth  # the fallbacks below (size without a plane, plane check) use the wall's depth
     size = metric_size(frame, det, depth, points, plane)
     if not _in_range(size[0], filt.width):
         return None, "width"

@@ -166,6 +166,33 @@ def test_grazing_views_are_missed() -> None:
     assert kept[0] == 40 and kept[1] < 30
 
 
+def test_box_only_open_door_seen_from_its_approach_pose_is_kept_on_its_wall(world: SimWorld) -> None:
+    # Face on from 1.6 m, the box's central half looks through the doorway into the room; the
+    # wall beside the box gives the door's depth and plane (before: sized at the room's depth
+    # and dropped as too wide).
+    from reasonnav.perception.filters import FilterConfig, filter_detection
+    from reasonnav.sim.layout import door_outside
+
+    plan = world.plan
+    cfg = SimDetectorConfig.paper()
+    cfg.drop_rate = cfg.clutter_rate = cfg.wall_door_rate = cfg.box_jitter_px = 0.0
+    cfg.confusion = {}
+    kept = 0
+    rooms = plan.floor(plan.start.floor).rooms
+    for room in rooms:
+        x, y, yaw = door_outside(room.rect, room.door, plan.wall_thickness)
+        frame = world_frame(world, x + 1.6 * math.cos(yaw), y + 1.6 * math.sin(yaw), yaw + math.pi, z=1.45,
+                            floor=plan.start.floor, floor_z=world.floor_z(plan.start.floor))
+        for d in SimDetector(world.labels, cfg, seed=0).detect(frame):
+            if d.label != "door" or world.elements.get(d.source_id) is not room:
+                continue
+            obs, why = filter_detection(d, frame, FilterConfig())
+            print(room.number, why or "kept", None if obs is None else obs.position, obs and obs.size)
+            if obs is not None and math.dist(obs.position[:2], (x, y)) < 0.4 and 0.5 < obs.size[0] < 2.0:
+                kept += 1
+    assert kept >= 0.75 * len(rooms)
+
+
 def _door_frame(person_covers: float = 0.0, wall_slope: float = 0.0) -> CameraFrame:
     """A 160x120 frame of a door frame (body 5: jambs and lintel at 2 m, the room 5 m behind its
     opening) in a wall (body 9, unlabelled), optionally with a person (body 7) 1 m from the camera
