@@ -17,27 +17,34 @@ from reasonnav.behaviors.base import RobotBehaviour
 
 
 class ConfirmSighting(RobotBehaviour):
-    """SUCCESS when the landmark was detected lately or is detected again within ``seconds``.
+    """SUCCESS when the landmark was detected often, lately, or again within ``seconds``.
 
-    Uses the landmark's ``last_seen`` (robot clock, written by the tracker on every matched
-    detection), so it needs the low-level stream to run alongside; the head stays where it is
-    (after an approach, facing the object).
+    Uses the landmark's ``hits`` and ``last_seen`` (robot clock, written by the tracker on every
+    matched detection), so it needs the low-level stream to run alongside; the head stays where
+    it is (after an approach, facing the object). Only a landmark with few detections is
+    questioned: a false report reaches the tracker's 3 hits by chance and rarely many more,
+    while a real door seen on the way in collects tens (a real door, 3005 of the hospital, was
+    once not re-detected within 3 s from 1.4 m, face on; the cause is not pinned down, likely a
+    box filling the frame scored below the 0.3 threshold).
 
     Args:
         name: node name.
         seconds: robot seconds to wait for a new detection (default 2.0: 10 stream frames at 5 Hz).
         recent: a detection this many seconds before the leaf starts counts (default 1.0).
+        max_hits: landmarks detected more often than this pass without a check (default 6).
     """
 
     READS = (keys.LANDMARK,)
     NEEDS = ("robot", "bank")
 
-    def __init__(self, name: str = "ConfirmSighting", seconds: float = 2.0, recent: float = 1.0) -> None:
+    def __init__(self, name: str = "ConfirmSighting", seconds: float = 2.0, recent: float = 1.0,
+                 max_hits: int = 6) -> None:
         super().__init__(name=name)
         if seconds < 0 or recent < 0:
             raise ValueError(f"ConfirmSighting: seconds and recent must be >= 0, got {seconds}, {recent}")
         self.seconds = float(seconds)
         self.recent = float(recent)
+        self.max_hits = int(max_hits)
         self._t0 = 0.0
 
     def initialise(self) -> None:
@@ -49,6 +56,9 @@ class ConfirmSighting(RobotBehaviour):
         lm = self.landmark()
         if lm is None:
             return self.fail("no landmark to confirm")
+        if lm.hits > self.max_hits:
+            self.feedback_message = f"{lm.id} detected {lm.hits} times"
+            return Status.SUCCESS
         if lm.last_seen >= self._t0 - self.recent:
             self.feedback_message = f"{lm.id} seen {self.now() - lm.last_seen:.1f} s ago"
             return Status.SUCCESS

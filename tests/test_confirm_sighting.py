@@ -42,6 +42,9 @@ def test_a_door_that_is_not_there_fails_after_the_wait(harness: SimHarness) -> N
     print(leaf.feedback_message)
     assert 1.9 <= harness.robot.clock() - t0 <= 2.5
     assert "false detection" in leaf.feedback_message
+    # Seen many times on the way in: not questioned, whatever the last frames showed.
+    harness.bank.get(ghost.id).hits = 20
+    assert harness.run(ConfirmSighting(seconds=2.0), max_time=5.0, landmark=ghost.id) == Status.SUCCESS
 
 
 def test_bad_arguments() -> None:
