@@ -306,11 +306,12 @@ class SimRobot:
         self._last_render: dict[tuple[int, int], tuple[tuple, tuple[np.ndarray, np.ndarray, np.ndarray]]] = {}
         col = p.createCollisionShape(p.GEOM_CYLINDER, radius=c.radius, height=c.body_height,
                                      physicsClientId=self.client)
-        vis = p.createVisualShape(p.GEOM_CYLINDER, radius=c.radius, length=c.body_height,
-                                  rgbaColor=[0.15, 0.15, 0.18, 1.0], physicsClientId=self.client)
+        vis = self.world.visual_shape(p.GEOM_CYLINDER, radius=c.radius, length=c.body_height,
+                                      rgbaColor=[0.15, 0.15, 0.18, 1.0])
         self.world.set_active_level(self._level)
         self.body = p.createMultiBody(0, col, vis, basePosition=self._body_pos(self._truth),
                                       physicsClientId=self.client)
+        self.world.track_body(self.body, vis)
         self.mapper = OccupancyMapper(config=MappingConfig(max_range=c.lidar_range), bounds=c.map_bounds)
         #: The robot's own SLAM (``SimConfig.slam``), or None when the pose is raw odometry.
         self.slam: Any | None = None

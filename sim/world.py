@@ -49,6 +49,7 @@ from reasonnav.sim import textures
 from reasonnav.sim.elevator import PANEL_HEIGHT, PANEL_OFFSET
 from reasonnav.sim.floorplan import Elevator, FloorPlan, Npc, Poster, Rect, Room, Sign
 from reasonnav.sim.layout import door_gap, door_outside, plan_bounds
+from reasonnav.sim.render_mirror import RenderMirror, ShapeRecipe, recipe_radius
 
 DOOR_HEIGHT = 2.1
 """Metres: top of every doorway (rooms and elevators); wall above it."""
@@ -406,7 +407,7 @@ class SimWorld:
     """
 
     def __init__(self, plan: FloorPlan, client: int | None = None, gui: bool = False,
-                 people: Any | None = None, elevators: Any | None = None) -> None:
+                 people: Any | None = None, elevators: Any | None = None, cull_renders: bool = True) -> None:
         """Build the building.
 
         Args:
@@ -415,6 +416,9 @@ class SimWorld:
             gui: open a pybullet GUI window instead of DIRECT (only when ``client`` is None).
             people: a ``People`` model moving the NPCs (see :meth:`attach`).
             elevators: an ``ElevatorBank`` moving the cars and doors (see :meth:`attach`).
+            cull_renders: render camera frames in a second client that holds only the bodies within
+                the far plane (:class:`reasonnav.sim.render_mirror.RenderMirror`: the same pixels for
+                a cost that does not grow with the building); False renders in the world's client.
         """
         self.plan = plan
         self._own_client = client is None
@@ -443,6 +447,8 @@ class SimWorld:
         self._active: int | None = None
         #: Bumped whenever a body moves: equal versions and camera poses render identical frames.
         self.scene_version = 0
+        #: The render-only client with the bodies near the camera (None: render in ``client``).
+        self.mirror: RenderMirror | None = RenderMirror(self.client) if cull_renders and not gui else None
         p.setGravity(0, 0, 0, physicsClientId=self.client)
         for floor in plan.floors:
             self._build_floor(floor.level)
@@ -547,20 +553,30 @@ class SimWorld:
         view = p.computeViewMatrix(eye.tolist(), (eye + fwd).tolist(), up.tolist())
         vfov = 2.0 * math.degrees(math.atan(math.tan(hfov / 2.0) * height / width))
         proj = p.computeProjectionMatrixFOV(vfov, width / height, near, far)
+        target = self.client
+        if self.mirror is not None:
+            self.mirror.far = far
+            self.mirror.sync(eye)
+            target = self.mirror.client
         _, _, rgba, zbuf, seg = p.getCameraImage(
             width, height, view, proj, renderer=p.ER_TINY_RENDERER, shadow=0,
             lightDirection=[0.4, 0.3, 1.0], lightAmbientCoeff=0.85, lightDiffuseCoeff=0.3,
-            lightSpecularCoeff=0.0, physicsClientId=self.client)
+            lightSpecularCoeff=0.0, physicsClientId=target)
         rgb = np.reshape(np.asarray(rgba, dtype=np.uint8), (height, width, 4))[:, :, :3].copy()
         zb = np.reshape(np.asarray(zbuf, dtype=np.float32), (height, width))
         depth = (far * near / (far - (far - near) * zb)).astype(np.float32)
         depth[zb >= 1.0 - 1e-7] = np.inf
         seg = np.reshape(np.asarray(seg, dtype=np.int64), (height, width))
         seg = np.where(seg < 0, -1, seg & ((1 << 24) - 1)).astype(np.int32)
+        if self.mirror is not None:
+            seg = self.mirror.segmentation_to_world(seg)
         return rgb, depth, seg
 
     def close(self) -> None:
         """Disconnect the client (if this world opened it) and remove the temporary mesh files."""
+        if self.mirror is not None:
+            self.mirror.close()
+            self.mirror = None
         if self._own_client and self.client >= 0:
             try:
                 p.disconnect(physicsClientId=self.client)
@@ -580,6 +596,8 @@ class SimWorld:
               label: str | None = None, element: object | None = None, level: int | None = None) -> int:
         body = p.createMultiBody(0, collision, visual, basePosition=list(pos), baseOrientation=_quat_yaw(yaw),
                                  physicsClientId=self.client)
+        if self.mirror is not None and visual >= 0:
+            self.mirror.body(body, visual)
         if label is not None:
             self.labels[body] = label
         if element is not None:
@@ -594,6 +612,31 @@ class SimWorld:
                 self._move(body, pos, _quat_yaw(yaw))
         return body
 
+    def visual_shape(self, shape_type: int, **kwargs: Any) -> int:
+        """``pybullet.createVisualShape`` in the world's client, remembered for the render mirror."""
+        kwargs.pop("physicsClientId", None)
+        sid = p.createVisualShape(shape_type, physicsClientId=self.client, **kwargs)
+        if self.mirror is not None and sid >= 0:
+            kw = dict(kwargs, shapeType=shape_type)
+            self.mirror.shape(sid, ShapeRecipe(False, kw, recipe_radius(False, kw)))
+        return sid
+
+    def visual_shape_array(self, **kwargs: Any) -> int:
+        """``pybullet.createVisualShapeArray`` in the world's client, remembered for the render mirror."""
+        kwargs.pop("physicsClientId", None)
+        sid = p.createVisualShapeArray(physicsClientId=self.client, **kwargs)
+        if self.mirror is not None and sid >= 0:
+            self.mirror.shape(sid, ShapeRecipe(True, kwargs, recipe_radius(True, kwargs)))
+        return sid
+
+    def track_body(self, body: int, visual: int) -> None:
+        """A body made outside the world (the robot's) that moves on its own: drawn at its current pose.
+
+        Its visual shape must come from :meth:`visual_shape`.
+        """
+        if self.mirror is not None:
+            self.mirror.body(body, visual, tracked=True)
+
     def _offset(self, level: int) -> float:
         """X shift of a floor's bodies: 0 when it is rendered, far away when parked."""
         if self._active is None or level == self._active:
@@ -606,6 +649,8 @@ class SimWorld:
         self.scene_version += 1
         dx = self._offset(self._body_level[body])
         p.resetBasePositionAndOrientation(body, (pos[0] + dx, pos[1], pos[2]), orn, physicsClientId=self.client)
+        if self.mirror is not None:
+            self.mirror.moved(body, (pos[0] + dx, pos[1], pos[2]), tuple(orn))
 
     def set_active_level(self, level: int | None) -> None:
         """Render only floor ``level`` (others are parked far away); None puts every floor in place.
@@ -630,7 +675,7 @@ class SimWorld:
     def _boxes(self, boxes: Sequence[tuple[Sequence[float], Sequence[float], Sequence[float]]],
                collide: Sequence[bool] | None = None) -> tuple[int, int]:
         """Visual (and collision) shape arrays of boxes given as (centre, half extents, rgba)."""
-        vis = p.createVisualShapeArray(
+        vis = self.visual_shape_array(
             shapeTypes=[p.GEOM_BOX] * len(boxes), halfExtents=[list(b[1]) for b in boxes],
             visualFramePositions=[list(b[0]) for b in boxes], rgbaColors=[list(b[2]) for b in boxes],
             physicsClientId=self.client)
@@ -646,20 +691,24 @@ class SimWorld:
         if key not in self._textures:
             path = textures.save_texture(image, self._dir / f"tex_{len(self._textures)}.png")
             self._textures[key] = p.loadTexture(str(path), physicsClientId=self.client)
+            if self.mirror is not None:
+                self.mirror.texture(self._textures[key], str(path))
         return self._textures[key]
 
     def _quad(self, width: float, height: float) -> int:
         key = (round(width, 4), round(height, 4))
         if key not in self._quads:
             path = textures.write_quad_obj(self._dir / f"quad_{len(self._quads)}.obj", width, height)
-            self._quads[key] = p.createVisualShape(p.GEOM_MESH, fileName=str(path), physicsClientId=self.client)
+            self._quads[key] = self.visual_shape(p.GEOM_MESH, fileName=str(path), physicsClientId=self.client)
         return self._quads[key]
 
     def _plate(self, image: np.ndarray, key: str, width: float, height: float, pos: Sequence[float], yaw: float,
                label: str, element: object, level: int) -> int:
         body = self._body(self._quad(width, height), -1, pos, yaw, label, element, level)
-        p.changeVisualShape(body, -1, textureUniqueId=self._texture(key, image), rgbaColor=[1, 1, 1, 1],
-                            physicsClientId=self.client)
+        tex = self._texture(key, image)
+        p.changeVisualShape(body, -1, textureUniqueId=tex, rgbaColor=[1, 1, 1, 1], physicsClientId=self.client)
+        if self.mirror is not None:
+            self.mirror.set_texture(body, tex)
         return body
 
     def _build_floor(self, level: int) -> None:
@@ -679,7 +728,7 @@ class SimWorld:
             boxes.append((g[0], g[1], z + DOOR_HEIGHT, g[2], g[3], z + wh))
         obj = self._dir / f"walls_{level}.obj"
         obj.write_text(_faces_obj(faces, z, z + wh, boxes))
-        vis = p.createVisualShape(p.GEOM_MESH, fileName=str(obj), rgbaColor=list(WALL_RGBA),
+        vis = self.visual_shape(p.GEOM_MESH, fileName=str(obj), rgbaColor=list(WALL_RGBA),
                                   physicsClientId=self.client)
         col = p.createCollisionShape(p.GEOM_MESH, fileName=str(obj), flags=p.GEOM_FORCE_CONCAVE_TRIMESH,
                                      physicsClientId=self.client)
@@ -693,7 +742,7 @@ class SimWorld:
         for name, zz, up, rgba in (("floor", z, True, FLOOR_RGBA), ("ceiling", z + wh, False, CEILING_RGBA)):
             path = self._dir / f"{name}_{level}.obj"
             path.write_text(_horizontal_obj(tiles, zz, up))
-            vis = p.createVisualShape(p.GEOM_MESH, fileName=str(path), rgbaColor=list(rgba),
+            vis = self.visual_shape(p.GEOM_MESH, fileName=str(path), rgbaColor=list(rgba),
                                       physicsClientId=self.client)
             self._body(vis, -1, (0.0, 0.0, 0.0), level=level)
         for room in floor.rooms:
@@ -784,7 +833,7 @@ class SimWorld:
         # silhouette and a plain cylinder for collision (lidar, robot contact).
         parts = person_parts(npc.role)
         kinds = {"box": p.GEOM_BOX, "sphere": p.GEOM_SPHERE, "cylinder": p.GEOM_CYLINDER, "capsule": p.GEOM_CAPSULE}
-        vis = p.createVisualShapeArray(
+        vis = self.visual_shape_array(
             shapeTypes=[kinds[q.shape] for q in parts],
             radii=[q.size[0] if q.shape != "box" else 0.0 for q in parts],
             lengths=[q.size[1] if q.shape in ("cylinder", "capsule") else 0.0 for q in parts],
@@ -869,7 +918,7 @@ class SimWorld:
         self._body(vis, -1, (x, y, z), yaw, LABEL_ELEVATOR, e, level)
         panels = []
         for _ in range(2):
-            pv = p.createVisualShape(p.GEOM_BOX, halfExtents=[0.025, w / 4 + 0.01, DOOR_HEIGHT / 2],
+            pv = self.visual_shape(p.GEOM_BOX, halfExtents=[0.025, w / 4 + 0.01, DOOR_HEIGHT / 2],
                                      rgbaColor=list(ELEVATOR_DOOR_RGBA), physicsClientId=self.client)
             pc = p.createCollisionShape(p.GEOM_BOX, halfExtents=[0.025, w / 4 + 0.01, DOOR_HEIGHT / 2],
                                         physicsClientId=self.client)
