@@ -349,3 +349,13 @@ def test_a_door_seen_again_beside_a_read_one_is_not_read_twice():
     d = SymbolicReasoner().choose("Room 3005", Snapshot(lms, robot=Pose2D(10.0, 1.2), floor=3))
     assert d.index == 2
 
+
+
+def test_with_nothing_left_along_a_sign_the_belief_picks_in_its_direction():
+    # A sign says North, but nothing lies along the corridor north of it: of the landmarks in the
+    # sign's cone, the belief's value per metre picks, and the reasoning says so.
+    sign = lm(0, SIGN, 0.0, 0.0, visited=True, directions={**empty_directions(), "North": ["3026-3040"]})
+    lms = [sign, lm(1, FRONTIER, 6.0, 8.0), lm(2, FRONTIER, -9.0, 14.0), lm(3, DOOR, 0.0, -4.0)]
+    d = SymbolicReasoner().choose("Room 3027", Snapshot(lms, robot=Pose2D(0.0, -1.0), floor=3))
+    assert d.index in (1, 2) and d.rule == "sign", d.reasoning
+    assert "in that direction from the sign" in d.reasoning and "sign (trust 0.9" in d.reasoning

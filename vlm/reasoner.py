@@ -592,8 +592,11 @@ class SymbolicReasoner:
             return decide(i, "explore")
         preferred = [i for i in pool if lms[i].category in (DOOR, FRONTIER)] or pool
         i, why = self._explore(ctx, belief, preferred, ask=False)
-        source = "sign" if rule == "sign" else "person"
-        reasons.append(f"nothing lies along the corridor that way; in that direction from the {source}, {why}")
+        if rule in ("sign", "note"):
+            source = "sign" if rule == "sign" else "person"
+            reasons.append(f"nothing lies along the corridor that way; in that direction from the {source}, {why}")
+        else:  # the numbering's way is used up: anywhere
+            reasons.append(f"nothing lies along the corridor that way; {why}")
         return decide(i, rule)
 
     def _explore(self, ctx: CueContext, belief: BeliefMap, pool: list[int], ask: bool = True) -> tuple[int, str]:
