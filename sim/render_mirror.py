@@ -119,9 +119,7 @@ class RenderMirror:
     def __init__(self, source: int, far: float = 40.0) -> None:
         self.source = source
         self.far = float(far)
-        self.client = p.connect(p.DIRECT)
-        if self.client < 0:
-            raise RuntimeError("cannot connect a pybullet client for rendering")
+        self.client = -1  # connected at the first frame
         self.shapes: dict[int, ShapeRecipe] = {}
         self.texture_files: dict[int, str] = {}
         self.bodies: dict[int, _Body] = {}
@@ -185,6 +183,10 @@ class RenderMirror:
     # -- rendering -------------------------------------------------------------------------
     def sync(self, eye: np.ndarray) -> None:
         """Add the bodies that may be within the far plane of ``eye``; drop those far beyond it."""
+        if self.client < 0:
+            self.client = p.connect(p.DIRECT)
+            if self.client < 0:
+                raise RuntimeError("cannot connect a pybullet client for rendering")
         for wid in self._tracked:
             b = self.bodies[wid]
             pos, orn = p.getBasePositionAndOrientation(wid, physicsClientId=self.source)

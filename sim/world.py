@@ -386,6 +386,12 @@ class _FloorBodies:
     bodies: list[int] = field(default_factory=list)
 
 
+#: Bodies from which the render mirror pays (TinyRenderer costs about 12 us per body held, in view or
+#: not: 11 ms against 25 ms per 160x120 frame of an 800-room building; nothing measurable in the
+#: 114-body hospital).
+CULL_MIN_BODIES = 300
+
+
 class SimWorld:
     """A floor plan built in pybullet.
 
@@ -407,7 +413,7 @@ class SimWorld:
     """
 
     def __init__(self, plan: FloorPlan, client: int | None = None, gui: bool = False,
-                 people: Any | None = None, elevators: Any | None = None, cull_renders: bool = True) -> None:
+                 people: Any | None = None, elevators: Any | None = None, cull_renders: bool | None = None) -> None:
         """Build the building.
 
         Args:
@@ -418,7 +424,10 @@ class SimWorld:
             elevators: an ``ElevatorBank`` moving the cars and doors (see :meth:`attach`).
             cull_renders: render camera frames in a second client that holds only the bodies within
                 the far plane (:class:`reasonnav.sim.render_mirror.RenderMirror`: the same pixels for
-                a cost that does not grow with the building); False renders in the world's client.
+                a cost that does not grow with the building); False renders in the world's client;
+                None (default) decides at the first frame: the mirror when the world holds at least
+                ``CULL_MIN_BODIES`` bodies (below that it saves nothing and costs a second client's
+                memory, about 60 MB in the hospital).
         """
         self.plan = plan
         self._own_client = client is None
@@ -448,7 +457,8 @@ class SimWorld:
         #: Bumped whenever a body moves: equal versions and camera poses render identical frames.
         self.scene_version = 0
         #: The render-only client with the bodies near the camera (None: render in ``client``).
-        self.mirror: RenderMirror | None = RenderMirror(self.client) if cull_renders and not gui else None
+        self.mirror: RenderMirror | None = RenderMirror(self.client) if cull_renders is not False and not gui else None
+        self._cull_auto = cull_renders is None
         p.setGravity(0, 0, 0, physicsClientId=self.client)
         for floor in plan.floors:
             self._build_floor(floor.level)
@@ -554,6 +564,11 @@ class SimWorld:
         vfov = 2.0 * math.degrees(math.atan(math.tan(hfov / 2.0) * height / width))
         proj = p.computeProjectionMatrixFOV(vfov, width / height, near, far)
         target = self.client
+        if self._cull_auto and self.mirror is not None:
+            self._cull_auto = False
+            if len(self.mirror.bodies) < CULL_MIN_BODIES:
+                self.mirror.close()
+                self.mirror = None
         if self.mirror is not None:
             self.mirror.far = far
             self.mirror.sync(eye)

@@ -30,7 +30,7 @@ def _same(a: tuple[np.ndarray, ...], b: tuple[np.ndarray, ...]) -> bool:
 
 
 def _walk(plan, n: int, far: float = 40.0) -> tuple[SimWorld, SimWorld, int]:
-    direct, culled = SimWorld(plan, cull_renders=False), SimWorld(plan)
+    direct, culled = SimWorld(plan, cull_renders=False), SimWorld(plan, cull_renders=True)
     level = plan.start.floor
     direct.set_active_level(level)
     culled.set_active_level(level)
@@ -72,7 +72,7 @@ def test_a_large_building_renders_only_nearby_bodies_with_the_same_pixels() -> N
 
 def test_segmentation_ids_are_the_world_clients_and_moves_are_followed() -> None:
     plan = load_floorplan(HOSPITAL)
-    direct, culled = SimWorld(plan, cull_renders=False), SimWorld(plan)
+    direct, culled = SimWorld(plan, cull_renders=False), SimWorld(plan, cull_renders=True)
     try:
         level = plan.start.floor
         for w in (direct, culled):
@@ -100,3 +100,19 @@ def test_unbounded_shapes_are_always_drawn() -> None:
 
     assert recipe_radius(False, {"shapeType": p.GEOM_BOX, "halfExtents": [1.0, 2.0, 2.0]}) == pytest.approx(3.0)
     assert recipe_radius(False, {"shapeType": p.GEOM_PLANE}) == math.inf
+
+
+def test_by_default_the_mirror_is_used_only_in_large_worlds() -> None:
+    from reasonnav.sim.world import CULL_MIN_BODIES
+
+    T = _cam(2.5, 1.2, 0.0, 1.3)
+    small = SimWorld(load_floorplan(HOSPITAL))
+    large = SimWorld(generate(seed=1, rooms=200, floors=1))
+    try:
+        assert len(small.mirror.bodies) < CULL_MIN_BODIES <= len(large.mirror.bodies)
+        small.render(T, 160, 120, math.radians(69))
+        large.render(T, 160, 120, math.radians(69))
+        assert small.mirror is None and large.mirror is not None and large.mirror.stats.frames == 1
+    finally:
+        small.close()
+        large.close()
