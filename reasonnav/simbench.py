@@ -28,6 +28,7 @@ from typing import Any, TextIO
 
 #: (component name, dotted paths of the functions or methods that make it up).
 COMPONENTS: list[tuple[str, tuple[str, ...]]] = [
+    ("world build (once)", ("reasonnav.sim.world.SimWorld.__init__",)),
     ("camera render", ("reasonnav.sim.world.SimWorld.render",)),
     ("lidar ray casting", ("reasonnav.sim.robot.SimRobot._lidar",)),
     ("detector", ("reasonnav.perception.sim_detector.SimDetector.detect",
@@ -253,6 +254,10 @@ def print_report(results: list[dict[str, Any]], out: TextIO = sys.stdout) -> lis
             good = ratio <= TARGET_SIZE_RATIO
             print(f"  {big['name']}: sim/CPU {big['sim_cpu']:.2f}x, the hospital's is {ratio:.2f}x of it "
                   f"(target <= {TARGET_SIZE_RATIO:g}x): {_check(good)}", file=out)
+            steady = [r["sim_time"] / max(r["cpu"] - r["components"].get("world build (once)", 0.0), 1e-9)
+                      for r in (hosp, big)]
+            print(f"  per simulated second once built (world build left out): hospital {steady[0]:.2f}x, "
+                  f"{big['name']} {steady[1]:.2f}x, ratio {steady[0] / max(steady[1], 1e-9):.2f}x", file=out)
             missed += [] if good else ["size growth"]
     return missed
 

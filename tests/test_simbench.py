@@ -66,3 +66,22 @@ def test_report_lists_an_errored_case_as_missed() -> None:
     missed = print_report([{"name": "hospital h01 default", "error": "RuntimeError: boom"}], out)
     assert missed == ["hospital h01 default: RuntimeError: boom"]
     assert "ERROR RuntimeError: boom" in out.getvalue()
+
+
+def test_the_world_build_is_charged_to_its_own_component() -> None:
+    from pathlib import Path
+
+    import reasonnav.sim
+    from reasonnav.sim.floorplan import load_floorplan
+    from reasonnav.sim.world import SimWorld
+    from reasonnav.simbench import CpuAccountant
+
+    acct = CpuAccountant()
+    orig = SimWorld.__init__
+    try:
+        acct.install([("world build (once)", ("reasonnav.sim.world.SimWorld.__init__",))])
+        world = SimWorld(load_floorplan(Path(reasonnav.sim.__file__).parent / "worlds" / "small.yaml"))
+        world.close()
+    finally:
+        SimWorld.__init__ = orig
+    assert acct.calls["world build (once)"] == 1 and acct.seconds["world build (once)"] > 0
