@@ -20,9 +20,12 @@ def test_approach_door_then_unknown_then_interrupted():
         print(h.runner.ascii())
         assert status == Status.SUCCESS
         pose = h.robot.pose()
-        # 1.2 m in front of the door (its normal points south into the corridor), facing it.
-        assert math.hypot(pose.x - door.xy[0], pose.y - (door.xy[1] - 1.2)) < 0.45
-        assert math.cos(pose.yaw - math.pi / 2) > 0.9
+        # 1.2 m in front of the door (its normal points south into the corridor), or at one of the
+        # leaf's shifted candidates when its own map shows the first one blocked, facing the door.
+        front = (door.xy[0], door.xy[1] - 1.2)
+        spots = [front, (front[0] - 0.6, front[1]), (front[0] + 0.6, front[1]), (front[0], front[1] - 0.5)]
+        assert min(math.hypot(pose.x - x, pose.y - y) for x, y in spots) < 0.45, (pose, spots)
+        assert math.cos(pose.yaw - math.atan2(door.xy[1] - pose.y, door.xy[0] - pose.x)) > 0.9
 
         missing = Approach(name="Approach missing")
         assert h.run(missing, max_time=2.0, landmark="door_999") == Status.FAILURE
