@@ -21,7 +21,7 @@ the same files.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -60,7 +60,6 @@ class MirrorStats:
     added: int = 0
     removed: int = 0
     held: int = 0
-    extra: dict[str, int] = field(default_factory=dict)
 
 
 def _mesh_radius(path: str, scale: Any = None) -> float:
