@@ -105,3 +105,27 @@ def test_the_belief_is_drawn_into_the_decision_picture_where_it_is_high():
     changed = np.abs(out.astype(int) - img.astype(int)).sum(axis=2)
     assert changed[int(v), int(u)] > 30
     assert changed[int(v2), int(u2) + 3] == 0
+
+
+def test_draw_on_a_north_up_picture_tints_the_cells_a_per_pixel_lookup_gives():
+    b = BeliefMap((-3.0, -2.0, 17.0, 11.0), cell=0.7)
+    b.add(Evidence("t", "spot", 1.0, "", field=gaussian_field((9.0, 4.0), 3.0)))
+    img = np.random.default_rng(1).integers(0, 256, (90, 130, 3), dtype=np.uint8)
+
+    def to_px(xy):  # North up, 6.5 px per metre, offset
+        return (xy[0] * 6.5 + 11.0, 80.0 - xy[1] * 6.5)
+
+    out = b.draw(img, to_px, alpha=0.5)
+    p = b.probability()
+    strength = np.clip(np.log(np.maximum(p * p.size, 1e-12)) / 2.0, 0.0, 1.0)
+    ref = img.copy()
+    for v in range(img.shape[0]):
+        for u in range(img.shape[1]):
+            x, y = (u + 0.5 - 11.0) / 6.5, (80.0 - (v + 0.5)) / 6.5
+            c, r = int(np.floor((x + 3.0) / 0.7)), int(np.floor((y + 2.0) / 0.7))
+            if 0 <= r < b.shape[0] and 0 <= c < b.shape[1] and strength[r, c] > 0:
+                a = 0.5 * strength[r, c]
+                ref[v, u] = (img[v, u].astype(float) * (1.0 - a) + np.array([255.0, 120.0, 0.0]) * a).astype(np.uint8)
+    # The same pixels as a per-pixel lookup, up to a cell boundary rounded the other way.
+    assert np.mean(np.any(out != ref, axis=2)) < 0.01
+    assert (out != img).any()
