@@ -634,11 +634,26 @@ class People:
             p.state.yaw = math.atan2(y - p.state.pos[1], x - p.state.pos[0])
         p.state.pos = (x, y)
 
+    def _corridors_at(self, level: int, x: float, y: float) -> list[tuple[float, float, float, float]]:
+        """The floor's corridor rectangles when (x, y) lies in one of them, else []."""
+        rects = [tuple(c.rect) for f in self.plan.floors if f.level == level for c in f.corridors]
+        inside = any(r[0] <= x <= r[2] and r[1] <= y <= r[3] for r in rects)
+        return rects if inside else []  # type: ignore[return-value]
+
     def _walk_target(self, p: _Person) -> tuple[float, float]:
-        """A point up to WALK_AWAY_DISTANCE m away in the freest of the four axis directions."""
+        """A point up to WALK_AWAY_DISTANCE m away in the freest of the four axis directions.
+
+        Someone standing in a corridor walks along the corridors (their union: a wing that joins
+        the corridor counts), never through a doorway into a room: a wanderer whose freest
+        direction led through a door would otherwise turn round in the doorway every period and
+        stand in it (hospital patient_ada in the 1.4 m door of 3017 shut the room for the robot
+        inside for 740 s, suite h09 and h10 at aa9528d). People elsewhere walk as the free space
+        allows.
+        """
         finder = self._router(p.level)
         mask = finder._masks[1]
         x, y = p.state.pos
+        corridors = self._corridors_at(p.level, x, y)
         best, best_d = (x, y), -1.0
         dirs = [0.0, math.pi / 2, math.pi, -math.pi / 2]
         p.rng.shuffle(dirs)
@@ -649,6 +664,8 @@ class People:
                 nx, ny = x + (d + step) * math.cos(a), y + (d + step) * math.sin(a)
                 r, c = finder._cell(nx, ny)
                 if not (0 <= r < mask.shape[0] and 0 <= c < mask.shape[1] and mask[r, c]):
+                    break
+                if corridors and not any(q[0] <= nx <= q[2] and q[1] <= ny <= q[3] for q in corridors):
                     break
                 d += step
             d = max(0.0, d - 0.4)  # keep a body radius off the wall

@@ -284,6 +284,35 @@ def test_paper_people_passers_by_wanderers_and_leavers() -> None:
     assert people.log[-1]["reason_silent"] in ("walking away", "gone")
 
 
+def test_paper_wanderers_keep_to_the_corridor_not_a_doorway() -> None:
+    """A wanderer in front of a door walks along the corridor whichever direction is drawn first.
+
+    From x=3 on the main corridor (y 0-2.4) the freest ray north runs through room 101's door into
+    the room; before the corridor rule a wanderer could turn round in that doorway every period.
+    """
+    plan = _plan(wrong_rate=0.0)
+    corridors = [c.rect for f in plan.floors if f.level == 1 for c in f.corridors]
+    people = People(plan, seed=0, style="paper")
+    p = people._people["P1"]  # noqa: SLF001 - place the wanderer for the test
+    seen_north = 0
+    for k in range(24):
+        p.state.pos = p.home = (3.0, 1.0)
+        p.wanders, p.wander_to, p.still_until = True, None, 0.0
+        p.rng.seed(k)
+        tx, ty = people._walk_target(p)  # noqa: SLF001
+        assert any(r[0] <= tx <= r[2] and r[1] <= ty <= r[3] for r in corridors), (k, tx, ty)
+        assert abs(ty - 1.0) < 1e-6 and abs(tx - 3.0) > 1.0  # along the corridor, not into 101 or 102
+        seen_north += ty > 1.0
+    assert seen_north == 0
+    # Walking about never takes the wanderer out of the corridor.
+    p.state.pos = p.home = (3.0, 1.0)
+    p.wander_to = None
+    for t in range(0, 120, 5):
+        people.update(float(t))
+        x, y = people.state("P1").pos
+        assert any(r[0] <= x <= r[2] and r[1] <= y <= r[3] for r in corridors)
+
+
 def test_paper_people_wrong_share_is_honoured() -> None:
     plan = _plan(wrong_rate=0.0)
     people = People(plan, seed=5, style="paper")
