@@ -99,7 +99,7 @@ def test_rooms_in_text_over_formats():
     assert rooms_in_text("3.027-3.030", ["3.026", "3.027", "3.028", "4.027"]) == ["3.027", "3.028"]
 
 
-@pytest.mark.parametrize("text", ["Room 12", "B-219", "1-101", "3.027", "3027A", "N117"])
+@pytest.mark.parametrize("text", ["Room 12", "Room 126", "B-219", "1-101", "3.027", "3027A", "N117"])
 def test_plates_in_every_format_are_read(text):
     # Rendered plate texture -> the offline OCR: a plate that prints more than digits is read, not
     # rejected as a partial plate.
@@ -113,6 +113,33 @@ def test_plates_in_every_format_are_read(text):
     frame[40:-40, 40:-40] = img
     reading = read_label(frame)
     assert same_label(str(reading.value), text), reading
+
+
+@pytest.mark.parametrize(("text", "read", "whole"), [
+    ("Room 26", "Room 26", True),  # letters are wider than digits: the whole plate was read
+    ("Room 126", "Room 126", True),
+    ("Room 26", "26", False),  # only the number of a plate that prints more
+    ("3027", "302", False),  # one digit lost
+    ("1-101", "1-10", False),
+    ("1-101", "1-101", True),
+])
+def test_plate_width_check_counts_wide_letters(monkeypatch, text, read, whole):
+    # ReadLabel's partial-plate check compares the plate's text width with the width of what OCR read
+    # (found on development task d11: every "Room 11".."Room 26" plate was -1 from 1.0-1.5 m).
+    import numpy as np
+
+    from reasonnav.sim.textures import label_texture
+    from reasonnav.vlm import ocr
+
+    monkeypatch.setattr(ocr, "recognize", lambda crop: (read, 0.99))
+    img = label_texture(text)[:, :, :3]
+    frame = np.full((img.shape[0] + 80, img.shape[1] + 80, 3), 200, np.uint8)
+    frame[40:-40, 40:-40] = img
+    reading = ocr.read_label(frame)
+    if whole:
+        assert same_label(str(reading.value), text), reading
+    else:
+        assert reading.value == -1, reading
 
 
 def test_reasoner_input_filter_keeps_every_label_format():

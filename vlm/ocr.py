@@ -284,6 +284,29 @@ def _expected_chars(glyph_w: float, glyph_h: float) -> float:
     return glyph_w / max(glyph_h * 0.72, 1.0)
 
 
+# Advance widths in digit widths (DejaVu Sans Bold: a digit is 0.696 em): a plate that prints
+# "Room 126" is much wider than seven digits, and one that prints "1-101" a little narrower than five.
+_WIDE = {"m": 1.5, "M": 1.4, "w": 1.3, "W": 1.6, " ": 0.5, "-": 0.6, ".": 0.55, ":": 0.55, "#": 1.2}
+_NARROW = set("ijlfrtI!|")
+# _expected_chars counts a digit as 1.215 (its ink measured against the cap height: 3027 -> 4.86).
+_DIGIT_INK = 1.215
+
+
+def _text_width(text: str) -> float:
+    """How wide a text prints, in the units of :func:`_expected_chars`."""
+    units = 0.0
+    for c in text:
+        if c in _WIDE:
+            units += _WIDE[c]
+        elif c in _NARROW:
+            units += 0.55
+        elif c.isupper():
+            units += 1.12
+        else:
+            units += 1.0  # digits, lower case
+    return units * _DIGIT_INK
+
+
 def read_label(image: np.ndarray) -> LabelResult:
     """Read the room number on the label plate in a camera image (or a crop around one).
 
@@ -331,8 +354,9 @@ def read_label(image: np.ndarray) -> LabelResult:
             -2, round(0.5 * max(score, 0.5), 2), raw=text, reason=f"plate visible, text unreadable ({text!r})"
         )
     expected = _expected_chars(glyph_w, glyph_h)
-    # The plate may print more than the label ("Room 12"): compare with all characters read.
-    if max(len(token), len(text.strip())) < expected - 1.5:
+    # The plate may print more than the label ("Room 12"): compare with the width of all that was
+    # read, wide letters wider (a whole "Room 126" is nine digits wide, a "302" of "3027" too short).
+    if max(_text_width(token), _text_width(text.strip())) < expected - 1.0:
         return LabelResult(-1, 0.5, raw=text, reason=f"read {token!r} but the plate holds ~{expected:.0f} characters")
     # Conservative calibration: OCR score scaled down, less for small or steeply seen plates.
     size_factor = float(np.clip(plate.width_px / 60.0, 0.6, 1.0))
