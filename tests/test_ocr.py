@@ -98,6 +98,31 @@ def test_look_alike_words_on_small_sign_text(read, meant):
     assert ocr.normalise_sign_text(read) == meant
 
 
+@pytest.mark.parametrize(
+    ("read", "meant"),
+    [
+        # bench reading, S1 at 2 m and 30 deg: a dropped stroke turned both 2s of 3024 / 3025 into 7s.
+        (["3001-3004 Reception", "3005-3016 Consultation", "3017-3074 Waiting, Public service",
+          "3075-3041 Exam, Support, Stairs"],
+         ["3001-3004 Reception", "3005-3016 Consultation", "3017-3024 Waiting, Public service",
+          "3025-3041 Exam, Support, Stairs"]),
+        # S2 at 2 m and 45 deg: 3025 read 3625 (the row above is too far gone to mend: 3321).
+        (["3005-3016 Consultation", "3001-3004 Reception", "3017-3321 Wing, Public service",
+          "3625-3041 Exam, Support, Stairs"],
+         ["3005-3016 Consultation", "3001-3004 Reception", "3017-3321 Wing, Public service",
+          "3025-3041 Exam, Support, Stairs"]),
+        # Consistent signs, ranges that do not meet, rows without ranges: left as read.
+        (["3035-3039 Support", "3040-3041 Stairs", "3001-3034"],
+         ["3035-3039 Support", "3040-3041 Stairs", "3001-3034"]),
+        (["101-112 Wards", "140-176 Imaging"], ["101-112 Wards", "140-176 Imaging"]),
+        (["3017-3074 Waiting", "Exit"], ["3017-3074 Waiting", "Exit"]),
+        (["Exit", "Stairs"], ["Exit", "Stairs"]),
+    ],
+)
+def test_sign_ranges_reconciled_against_the_other_rows(read, meant):
+    assert ocr.reconcile_sign_ranges(read) == meant
+
+
 @pytest.fixture(scope="module")
 def small_robot():
     from reasonnav.sim.robot import SimConfig, SimRobot

@@ -567,6 +567,87 @@ def normalise_sign_text(text: str) -> str:
     return " ".join(_fix_word(w) for w in t.split(" "))
 
 
+#: Digits the recogniser reads for one another on sign text 5-6 px high, where the renderer's
+#: nearest-texel sampling drops a stroke (``3024`` read ``3074``, ``3025`` read ``3625``).
+_DIGIT_LOOKALIKES: dict[str, str] = {
+    "0": "68", "1": "74", "2": "7", "3": "8", "4": "1", "5": "63", "6": "058", "7": "21", "8": "360",
+}
+_RANGE_RE = re.compile(r"^(\d{2,6})-(\d{2,6})\b")
+
+
+def _digit_variants(num: str) -> list[str]:
+    """``num`` with one digit replaced by a look-alike."""
+    return [num[:i] + rep + num[i + 1:] for i, c in enumerate(num) for rep in _DIGIT_LOOKALIKES.get(c, "")]
+
+
+def _range_fit(ranges: list[tuple[str, str]]) -> tuple[int, int]:
+    """(ranges that ascend, ranges that end just before another starts) on one sign."""
+    nums = [(int(a), int(b)) for a, b in ranges]
+    starts = {lo for lo, _ in nums}
+    return sum(lo <= hi for lo, hi in nums), sum(hi + 1 in starts for _, hi in nums)
+
+
+def _range_span(ranges: list[tuple[str, str]]) -> int:
+    return sum(abs(int(b) - int(a)) for a, b in ranges)
+
+
+def reconcile_sign_ranges(texts: list[str]) -> list[str]:
+    """Correct look-alike digits in a sign's room ranges against the sign's other rows.
+
+    A sign's ranges split a floor's rooms between directions: each ascends, and they usually
+    meet (``3017-3024`` then ``3025-3041``). A digit misread on text a few pixels high breaks
+    that (``3017-3074`` with ``3075-3041``: the second range descends). Readings one or two
+    look-alike digits away from what was read are tried; one is taken only when more of the
+    sign's ranges then ascend or meet than as read (a pair of changes only when neither change
+    alone does as well), and among those the readings with the fewest rooms in all are kept
+    (``3075-3641`` ascends too, but spans 566 rooms). A sign whose ranges do not meet, or whose
+    reading is already consistent, is left as read; rows without a leading range are untouched.
+
+    Args:
+        texts: the rows' normalised texts, in reading order.
+
+    Returns:
+        The texts with the corrected ranges.
+    """
+    idx = [i for i, t in enumerate(texts) if _RANGE_RE.match(t)]
+    if len(idx) < 2:
+        return list(texts)
+    read = [tuple(_RANGE_RE.match(texts[i]).groups()) for i in idx]  # type: ignore[union-attr]
+    fit0 = _range_fit(read)
+
+    def changed(rs: list[tuple[str, str]], k: int, end: int, num: str) -> list[tuple[str, str]]:
+        out = list(rs)
+        out[k] = (num, out[k][1]) if end == 0 else (out[k][0], num)
+        return out
+
+    singles = [changed(read, k, e, v) for k in range(len(read)) for e in (0, 1) for v in _digit_variants(read[k][e])]
+    best: tuple[tuple[int, int, int, int], list[tuple[str, str]]] | None = None
+    for one in singles:
+        f1 = _range_fit(one)
+        if f1 > fit0:
+            key = (*f1, -_range_span(one), -1)
+            if best is None or key > best[0]:
+                best = (key, one)
+        for k in range(len(read)):
+            for e in (0, 1):
+                if one[k][e] != read[k][e]:
+                    continue  # the second change is in another number
+                for v in _digit_variants(read[k][e]):
+                    two = changed(one, k, e, v)
+                    f2 = _range_fit(two)
+                    alone = _range_fit(changed(read, k, e, v))
+                    if f2 > fit0 and f2 > f1 and f2 > alone:
+                        key = (*f2, -_range_span(two), -2)
+                        if best is None or key > best[0]:
+                            best = (key, two)
+    if best is None:
+        return list(texts)
+    out = list(texts)
+    for i, (a, b) in zip(idx, best[1], strict=True):
+        out[i] = _RANGE_RE.sub(f"{a}-{b}", out[i], count=1)
+    return out
+
+
 def _row_bands(dark: np.ndarray, min_h: int) -> list[tuple[int, int]]:
     """Horizontal bands of rows holding dark pixels (glyphs), top first."""
     prof = dark.sum(axis=1).astype(float)
@@ -655,7 +736,10 @@ def read_sign(image: np.ndarray) -> SignResult:
             text, t_conf = recognize(cv2.cvtColor(crop, cv2.COLOR_GRAY2RGB))
             text = normalise_sign_text(text)
         detail.append(SignRowResult(arrow, text, a_conf, t_conf))
+    # One misread digit shows against the sign's other ranges (``3017-3074`` / ``3075-3041``).
+    for d, text in zip(detail, reconcile_sign_ranges([d.text for d in detail]), strict=True):
+        d.text = text
         if text:
-            rows[arrow].append(text)
+            rows[d.arrow].append(text)
     reason = "read from the sign" if detail else "the sign's rows could not be separated"
     return SignResult(rows, detail, reason=reason)
