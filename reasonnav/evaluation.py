@@ -42,6 +42,21 @@ from reasonnav.failures import FAILURE_CAUSES  # the paper's failure categories 
 #: The paper's penalties for failed episodes (Sec. 4, "Metrics").
 FAIL_DURATION = 900.0
 FAIL_DISTANCE = 100.0
+PAPER_TIME_LIMIT = 900.0
+"""The paper's 15-minute limit: ``Success in 900 s`` counts the successes within it whatever a task's limit."""
+
+
+def scaled_time_limit(base: float, shortest: float | None, scale_m: float | None) -> float:
+    """A suite's time-limit rule: ``base`` seconds for every ``scale_m`` metres of shortest path, never less.
+
+    The paper budgets 900 s for a delivery and counts a failure as 900 s and 100 m; a suite with
+    ``time_limit_scale_m: 100`` gives a task whose shortest path is longer than 100 m the same time per
+    metre (a 300 m task 2700 s), as benchmarks whose episodes' budgets grow with the geodesic
+    distance do. Applied by rule to every task of the suite, never per task; ``None`` keeps ``base``.
+    """
+    if scale_m is None or shortest is None or shortest <= scale_m:
+        return float(base)
+    return round(float(base) * shortest / scale_m, 1)
 
 #: Ablations that only make sense with a real VLM (they remove parts of the VLM's input).
 VLM_ONLY_ABLATIONS = ("no-map-image", "no-json")
@@ -111,11 +126,17 @@ class Task:
 
 @dataclass
 class Suite:
-    """A named list of tasks."""
+    """A named list of tasks.
+
+    Attributes:
+        time_limit_scale_m: the suite's time-limit rule (:func:`scaled_time_limit`): a task whose
+            shortest path is longer than this many metres gets its time limit times shortest / this.
+    """
 
     name: str
     tasks: list[Task]
     base_dir: Path = field(default_factory=Path.cwd)
+    time_limit_scale_m: float | None = None
 
 
 def list_suites() -> list[str]:
@@ -151,7 +172,7 @@ def load_suite(source: str | Path) -> Suite:
         raise SuiteError(f"{path}: a suite needs 'name' and a non-empty 'tasks' list")
     if len(data["tasks"]) > MAX_TASKS:
         raise SuiteError(f"{path}: {len(data['tasks'])} tasks, more than the limit of {MAX_TASKS}")
-    unknown_top = set(data) - {"name", "description", "tasks", "realism"}
+    unknown_top = set(data) - {"name", "description", "tasks", "realism", "time_limit_scale_m"}
     if unknown_top:
         raise SuiteError(f"{path}: unknown top-level key(s) {brief(sorted(map(str, unknown_top)))}")
     tasks, seen = [], set()
@@ -184,7 +205,10 @@ def load_suite(source: str | Path) -> Suite:
                 realism=_suite_realism(t.get("realism", data.get("realism", "easy")), where),
             )
         )
-    return Suite(name=str(data.get("name", path.stem)), tasks=tasks, base_dir=path.parent)
+    scale = data.get("time_limit_scale_m")
+    if scale is not None:
+        scale = _suite_number(scale, f"{path}: time_limit_scale_m", 1.0, 100000.0)
+    return Suite(name=str(data.get("name", path.stem)), tasks=tasks, base_dir=path.parent, time_limit_scale_m=scale)
 
 
 def _suite_realism(value: Any, where: str) -> str:
@@ -341,6 +365,8 @@ class EpisodeRecord:
     # Pose estimate: the robot's own SLAM or raw odometry, and the odometry noise preset.
     slam: bool = False
     odometry_noise: str = "default"
+    # The episode's time limit (a suite's rule may scale it with the shortest path: scaled_time_limit).
+    time_limit: float = PAPER_TIME_LIMIT
 
 
 def _backend_for(ablation: str, backend: str) -> str:
@@ -518,6 +544,7 @@ def run_one(task: Task, ablation: str, backend: str, out_dir: Path, suite_name: 
         frames_reused=int((getattr(res, "render_stats", {}) or {}).get("reused", 0)),
         slam=task.slam,
         odometry_noise=task.odometry_noise,
+        time_limit=float(task.time_limit),
     )
     atomic_write(ep_dir / "result.json", json.dumps(asdict(rec), indent=1))
     error = ep_dir / "error.txt"
@@ -545,7 +572,7 @@ def _error_record(task: Task, ablation: str, backend: str, out_dir: Path, suite_
         suite=suite_name, task=task.id, ablation=ablation, backend=_backend_for(ablation, backend),
         success=False, duration=float(task.time_limit), distance=0.0, shortest=None, decisions=0,
         vlm_calls=0, tokens=0, cost=0.0, failure_reason=f"error: {message}", causes=list(causes),
-        wall_time=0.0, latency_model="modelled", log_path=log_path,
+        wall_time=0.0, latency_model="modelled", log_path=log_path, time_limit=float(task.time_limit),
     )
 
 
@@ -874,6 +901,9 @@ def _run_locked(suite: Suite, ablations: list[str], backend: str, out_dir: Path,
         world = resolve_world(task.world, suite.base_dir, cache)
         if task.goal.startswith("auto-"):
             task = Task(**{**asdict(task), "goal": resolve_goal(task.goal, world, task.start)})
+        if suite.time_limit_scale_m is not None:  # the suite's rule, the same for every task
+            limit = scaled_time_limit(task.time_limit, shortest_path_length(world, task), suite.time_limit_scale_m)
+            task = Task(**{**asdict(task), "time_limit": limit})
         for a in ablations:
             ep_dir = out_dir / a / task.id
             result = ep_dir / "result.json"
@@ -1043,6 +1073,9 @@ def summarise(records: list[EpisodeRecord]) -> list[dict[str, Any]]:
                 "ablation": ablation,
                 "episodes": n,
                 "success_rate": 100.0 * len(succ) / n if n else 0.0,
+                "success_900_rate": (100.0 * sum(1 for r in succ if r.duration <= PAPER_TIME_LIMIT) / n
+                                     if n else 0.0),
+                "scaled_limits": sum(1 for r in rs if r.time_limit > PAPER_TIME_LIMIT),
                 "avg_duration_s": sum(dur) / n if n else 0.0,
                 "avg_distance_m": sum(dist) / n if n else 0.0,
                 "spl": sum(spl_terms) / len(spl_terms) if spl_terms else float("nan"),
@@ -1100,6 +1133,8 @@ MAIN_COLUMNS = [
     ("ablation", "Ablation", ""),
     ("episodes", "Episodes", "d"),
     ("success_rate", "Success Rate (%)", ".2f"),
+    ("success_900_rate", "Success in 900 s (%)", ".2f"),
+    ("scaled_limits", "Limits > 900 s", "d"),
     ("avg_duration_s", "Duration (s)", ".2f"),
     ("avg_distance_m", "Distance Traveled (m)", ".2f"),
     ("spl", "SPL", ".3f"),

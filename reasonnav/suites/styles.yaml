@@ -10,6 +10,9 @@
 # staff-name goals (the staff member farthest from the start, on another floor for 3 floors): the
 # directory gives room and department, department signs give the way.
 name: styles
+# Time-limit rule (reasonnav.evaluation.scaled_time_limit, docs/benchmark.md): 900 s per 100 m of
+# shortest path, never less than 900 s; the tables also give the successes within 900 s.
+time_limit_scale_m: 100
 tasks:
   # development split, seeds 1001-1026
   - {id: d01, world: "generate:seed=1001,rooms=16,floors=1,style=letters", goal: "auto-far"}  # letters, small
