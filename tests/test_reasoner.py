@@ -263,6 +263,25 @@ def test_following_a_sign_reads_doors_inside_the_range():
     assert d.index == 2 and "within 3025-3041" in d.reasoning
 
 
+@pytest.mark.parametrize(("read", "skips"), [("1-110", True), ("1-160", True), ("1-163", False)])
+def test_a_long_sign_range_is_read_door_by_door_only_near_the_goal(read, skips):
+    # "1-109 to 1-170" in a 210-room building (development task d06): reading every door from 1-110
+    # on took 600 s for 27 numbers; within the row's range the doors are skipped until 8 from the goal.
+    lms = [
+        _east_sign("1-109 to 1-170"),
+        _door(1, 6.0, -0.2, read, math.pi / 2),
+        lm(2, DOOR, 9.0, 2.6),
+        lm(3, FRONTIER, 7.0, -2.0),
+        lm(4, FRONTIER, 17.0, 1.2),
+        lm(5, FRONTIER, 30.0, 1.2),
+    ]
+    d = SymbolicReasoner().choose("Room 1-170", Snapshot(lms, robot=Pose2D(6.0, 1.2), floor=1))
+    if skips:
+        assert d.index == 4 and "outside 162-170" in d.reasoning, d.reasoning
+    else:
+        assert d.index == 2 and "within 162-170" in d.reasoning, d.reasoning
+
+
 def test_following_a_sign_reads_a_door_when_none_read_nearby():
     lms = [_east_sign(), lm(1, DOOR, 5.0, 2.6), lm(2, FRONTIER, 11.0, 1.2), lm(3, FRONTIER, 2.0, 6.0)]
     d = SymbolicReasoner().choose("Room 3037", Snapshot(lms, robot=Pose2D(1.0, 1.2), floor=3))

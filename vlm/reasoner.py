@@ -28,8 +28,9 @@ the decision's reasoning lists the cues that moved it.
    direction); a vague note gives a direction only when no sign does.
 7. **Numbering direction** along a wall when no sign or note gives one.
 8. **Following a direction** along the corridor: read a door to see where the numbering is; while
-   the numbers are outside the goal's range (the sign row's, or within 4 of the goal), skip ahead
-   up to 12 m; inside the range, read the doors one by one.
+   the numbers are outside the goal's range (the sign row's, or within 4 of the goal; a row's range
+   longer than 17 numbers only within 8 of the goal), skip ahead up to 12 m; inside the range,
+   read the doors one by one.
 9. **Nothing known** (no cue gave a direction or a spot): the landmark with the best expected
    progress per metre on the belief; when the belief is flat, the one whose reading would narrow
    it most per metre: a person (asked even when far: "ask people seen at a distance before
@@ -248,6 +249,9 @@ class SymbolicReasoner:
         read_radius: metres; the farthest door ahead read while reading doors one by one.
         max_step: metres; the farthest step when skipping doors.
         read_step: metres; the farthest step while reading doors and none is in reach.
+        read_window: numbers either side of the goal read one by one inside a sign row's range that
+            is longer than ``2 * read_window + 1`` ("1-109 to 1-170" for 1-170: the doors are skipped
+            up to 1-162); a ``max_step`` skip passes about 3-6 numbers, so it cannot pass the goal.
         same_door: metres; an unvisited door this close to a read one is taken as the same door.
         cues: the cue models to run; every registered cue (:func:`reasonnav.vlm.cues.default_cues`)
             when None.
@@ -271,6 +275,7 @@ class SymbolicReasoner:
         read_radius: float = 10.0,
         max_step: float = 12.0,
         read_step: float = 6.0,
+        read_window: int = 8,
         same_door: float = 1.2,
         cues: list[Cue] | None = None,
         trust: dict[str, float] | None = None,
@@ -287,6 +292,7 @@ class SymbolicReasoner:
         self.read_radius = read_radius
         self.max_step = max_step
         self.read_step = read_step
+        self.read_window = read_window
         self.same_door = same_door
         self.explore_values = explore_values or ExploreValues()
         gradient = {
@@ -757,6 +763,9 @@ class SymbolicReasoner:
             why = f"I follow {heading.what} and read the door numbers here"
         else:
             lo, hi = heading.span if heading.span is not None else (goal.number - 4, goal.number + 4)
+            w = self.read_window
+            if hi - lo > 2 * w and lo <= goal.number <= hi:  # a long range: read only near the goal
+                lo, hi = max(lo, goal.number - w), min(hi, goal.number + w)
             reading = lo <= last.number <= hi
             if reading:
                 why = f"I follow {heading.what}; door {last} is within {lo}-{hi}, so I read the doors one by one"
