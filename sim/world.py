@@ -65,6 +65,10 @@ PARK_DX = 10000.0
 """Metres: where bodies that have left the scene are parked."""
 
 WALL_RGBA = (0.88, 0.86, 0.80, 1.0)
+#: The tiny renderer's light for every frame (directional, no specular: flat quads shade to one colour).
+LIGHT_DIRECTION = (0.4, 0.3, 1.0)
+LIGHT_AMBIENT = 0.85
+LIGHT_DIFFUSE = 0.3
 FLOOR_RGBA = (0.45, 0.42, 0.40, 1.0)
 CEILING_RGBA = (0.95, 0.95, 0.95, 1.0)
 DOOR_FRAME_RGBA = (0.55, 0.27, 0.07, 1.0)
@@ -413,7 +417,8 @@ class SimWorld:
     """
 
     def __init__(self, plan: FloorPlan, client: int | None = None, gui: bool = False,
-                 people: Any | None = None, elevators: Any | None = None, cull_renders: bool | None = None) -> None:
+                 people: Any | None = None, elevators: Any | None = None, cull_renders: bool | None = None,
+                 analytic_planes: bool = True) -> None:
         """Build the building.
 
         Args:
@@ -428,6 +433,11 @@ class SimWorld:
                 None (default) decides at the first frame: the mirror when the world holds at least
                 ``CULL_MIN_BODIES`` bodies (below that it saves nothing and costs a second client's
                 memory, about 60 MB in the hospital).
+            analytic_planes: draw each floor's floor and ceiling (flat, one colour each) into frames by
+                intersecting every background pixel's ray with their planes, instead of letting the
+                tiny renderer rasterise two quads that span the view (about 30 % of a 160x120 frame's
+                cost); the same pixels up to depth rounding (see :meth:`render`). False rasterises
+                them like any body.
         """
         self.plan = plan
         self._own_client = client is None
@@ -459,6 +469,12 @@ class SimWorld:
         #: The render-only client with the bodies near the camera (None: render in ``client``).
         self.mirror: RenderMirror | None = RenderMirror(self.client) if cull_renders is not False and not gui else None
         self._cull_auto = cull_renders is None
+        self.analytic_planes = analytic_planes and not gui
+        #: level -> [(body, plane z, bounds)] of its floor and ceiling quads.
+        self._planes: dict[int, list[tuple[int, float, Rect]]] = {}
+        #: plane body -> its shaded RGB, learnt from one probe render (see :meth:`_plane_colour`).
+        self._plane_rgb: dict[int, np.ndarray] = {}
+        self._plane_src: dict[int, tuple[str, list[float]]] = {}
         p.setGravity(0, 0, 0, physicsClientId=self.client)
         for floor in plan.floors:
             self._build_floor(floor.level)
@@ -573,19 +589,111 @@ class SimWorld:
             self.mirror.far = far
             self.mirror.sync(eye)
             target = self.mirror.client
-        _, _, rgba, zbuf, seg = p.getCameraImage(
-            width, height, view, proj, renderer=p.ER_TINY_RENDERER, shadow=0,
-            lightDirection=[0.4, 0.3, 1.0], lightAmbientCoeff=0.85, lightDiffuseCoeff=0.3,
-            lightSpecularCoeff=0.0, physicsClientId=target)
+        planes = self._planes_in_place() if self.analytic_planes else []
+        parked = []
+        if planes and target == self.client:  # the mirror never holds them; the world's client does
+            for body, _, _ in planes:
+                parked.append((body, p.getBasePositionAndOrientation(body, physicsClientId=self.client)))
+                p.resetBasePositionAndOrientation(body, (PARK_DX, -PARK_DX, 0.0), (0, 0, 0, 1),
+                                                  physicsClientId=self.client)
+        try:
+            _, _, rgba, zbuf, seg = p.getCameraImage(
+                width, height, view, proj, renderer=p.ER_TINY_RENDERER, shadow=0,
+                lightDirection=list(LIGHT_DIRECTION), lightAmbientCoeff=LIGHT_AMBIENT,
+                lightDiffuseCoeff=LIGHT_DIFFUSE, lightSpecularCoeff=0.0, physicsClientId=target)
+        finally:
+            for body, (pos, orn) in parked:
+                p.resetBasePositionAndOrientation(body, pos, orn, physicsClientId=self.client)
         rgb = np.reshape(np.asarray(rgba, dtype=np.uint8), (height, width, 4))[:, :, :3].copy()
         zb = np.reshape(np.asarray(zbuf, dtype=np.float32), (height, width))
-        depth = (far * near / (far - (far - near) * zb)).astype(np.float32)
-        depth[zb >= 1.0 - 1e-7] = np.inf
         seg = np.reshape(np.asarray(seg, dtype=np.int64), (height, width))
         seg = np.where(seg < 0, -1, seg & ((1 << 24) - 1)).astype(np.int32)
         if self.mirror is not None:
             seg = self.mirror.segmentation_to_world(seg)
+        if planes:
+            self._draw_planes(planes, world_T_cam, hfov, near, far, rgb, zb, seg)
+        depth = (far * near / (far - (far - near) * zb)).astype(np.float32)
+        depth[zb >= 1.0 - 1e-7] = np.inf
         return rgb, depth, seg
+
+    def _planes_in_place(self) -> list[tuple[int, float, Rect]]:
+        """The floor and ceiling quads of the floors in place (the active one, or all when none is)."""
+        if self._active is not None:
+            return self._planes.get(self._active, [])
+        return [q for level in self.levels for q in self._planes.get(level, [])]
+
+    def _plane_colour(self, body: int, z_plane: float, up: bool) -> np.ndarray:
+        """The shaded RGB of a flat, untextured quad (one colour: a directional light, no specular).
+
+        Learnt once from a probe render of the same shape and colour alone in a scratch client, so it
+        is exactly what the tiny renderer gives the quad in the world.
+        """
+        colour = self._plane_rgb.get(body)
+        if colour is not None:
+            return colour
+        path, rgba = self._plane_src[body]
+        x0, y0, x1, y1 = self.bounds
+        cx, cy = (x0 + x1) / 2.0, (y0 + y1) / 2.0
+        probe = p.connect(p.DIRECT)
+        try:
+            vis = p.createVisualShape(p.GEOM_MESH, fileName=path, rgbaColor=rgba, physicsClientId=probe)
+            p.createMultiBody(0, -1, vis, physicsClientId=probe)
+            eye_z = z_plane + (1.0 if up else -1.0)
+            view = p.computeViewMatrix([cx, cy, eye_z], [cx, cy, z_plane], [1.0, 0.0, 0.0])
+            proj = p.computeProjectionMatrixFOV(30.0, 1.0, 0.05, 40.0)
+            _, _, px, _, pseg = p.getCameraImage(
+                8, 8, view, proj, renderer=p.ER_TINY_RENDERER, shadow=0, lightDirection=list(LIGHT_DIRECTION),
+                lightAmbientCoeff=LIGHT_AMBIENT, lightDiffuseCoeff=LIGHT_DIFFUSE, lightSpecularCoeff=0.0,
+                physicsClientId=probe)
+        finally:
+            p.disconnect(physicsClientId=probe)
+        if int(np.reshape(np.asarray(pseg), (8, 8))[4, 4]) < 0:
+            raise WorldError(f"render: could not learn the colour of plane body {body}")
+        colour = np.reshape(np.asarray(px, dtype=np.uint8), (8, 8, 4))[4, 4, :3].copy()
+        self._plane_rgb[body] = colour
+        return colour
+
+    def _draw_planes(self, planes: list[tuple[int, float, Rect]], world_T_cam: np.ndarray, hfov: float,
+                     near: float, far: float, rgb: np.ndarray, zb: np.ndarray, seg: np.ndarray) -> None:
+        """Draw the floor and ceiling quads into a frame rendered without them, in place.
+
+        Each pixel's ray is intersected with the nearest plane below the camera (looking down) or
+        above it (looking up); where the hit lies inside the quad and the far plane and is nearer
+        than what the renderer drew (a strict z-test, as the renderer's), the pixel gets the quad's
+        colour, body id and z-buffer value, as if the quad had been rasterised after every other body.
+        """
+        h, w = seg.shape
+        eye = world_T_cam[:3, 3]
+        fx = (w / 2.0) / math.tan(hfov / 2.0)
+        # The camera ray of each pixel (optical frame, z = 1), in world axes, sampled where the tiny
+        # renderer samples: half a pixel below the centre (rows fixed against its depth, to z-buffer
+        # rounding). Columns do not matter here: the camera has no roll.
+        cols = (np.arange(w) - (w - 1) / 2.0) / fx
+        rows = (np.arange(h) + 0.5 - (h - 1) / 2.0) / fx
+        R = world_T_cam[:3, :3]
+        d = [R[k, 0] * cols[None, :] + R[k, 1] * rows[:, None] + R[k, 2] for k in range(3)]
+        below = [q for q in planes if q[1] < eye[2]]
+        above = [q for q in planes if q[1] > eye[2]]
+        flat_rgb, flat_seg, flat_zb = rgb.reshape(-1, 3), seg.ravel(), zb.ravel()
+        for group, sign in ((below, -1.0), (above, 1.0)):
+            if not group:
+                continue
+            body, zp, (x0, y0, x1, y1) = (max if sign < 0 else min)(group, key=lambda q: q[1])
+            sel = d[2] * sign > 1e-12
+            with np.errstate(divide="ignore", invalid="ignore"):
+                t = np.where(sel, (zp - eye[2]) / d[2], np.inf)  # = the depth along the optical axis
+            hx, hy = eye[0] + t * d[0], eye[1] + t * d[1]
+            sel &= (t >= near) & (t <= far) & (hx >= x0) & (hx <= x1) & (hy >= y0) & (hy <= y1)
+            if not sel.any():
+                continue
+            # The z-buffer value the renderer stores for that depth (the inverse of render's conversion).
+            zq = ((far - far * near / t[sel]) / (far - near)).astype(np.float32)
+            idx = np.flatnonzero(sel)
+            nearer = zq < flat_zb[idx]
+            idx, zq = idx[nearer], zq[nearer]
+            flat_rgb[idx] = self._plane_colour(body, zp, up=sign < 0)
+            flat_seg[idx] = body
+            flat_zb[idx] = zq
 
     def close(self) -> None:
         """Disconnect the client (if this world opened it) and remove the temporary mesh files."""
@@ -608,10 +716,11 @@ class SimWorld:
 
     # -- building ---------------------------------------------------------------------------
     def _body(self, visual: int, collision: int = -1, pos: Sequence[float] = (0, 0, 0), yaw: float = 0.0,
-              label: str | None = None, element: object | None = None, level: int | None = None) -> int:
+              label: str | None = None, element: object | None = None, level: int | None = None,
+              mirrored: bool = True) -> int:
         body = p.createMultiBody(0, collision, visual, basePosition=list(pos), baseOrientation=_quat_yaw(yaw),
                                  physicsClientId=self.client)
-        if self.mirror is not None and visual >= 0:
+        if self.mirror is not None and visual >= 0 and mirrored:
             self.mirror.body(body, visual)
         if label is not None:
             self.labels[body] = label
@@ -759,7 +868,9 @@ class SimWorld:
             path.write_text(_horizontal_obj(tiles, zz, up))
             vis = self.visual_shape(p.GEOM_MESH, fileName=str(path), rgbaColor=list(rgba),
                                       physicsClientId=self.client)
-            self._body(vis, -1, (0.0, 0.0, 0.0), level=level)
+            body = self._body(vis, -1, (0.0, 0.0, 0.0), level=level, mirrored=not self.analytic_planes)
+            self._planes.setdefault(level, []).append((body, zz, self.bounds))
+            self._plane_src[body] = (str(path), list(rgba))
         for room in floor.rooms:
             self._build_door(room, level)
         for sign in floor.signs:

@@ -1,0 +1,103 @@
+"""Floors and ceilings drawn analytically into camera frames (``SimWorld(analytic_planes=True)``)."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+import reasonnav.sim
+from reasonnav.sim.floorplan import load_floorplan
+from reasonnav.sim.generator import generate
+from reasonnav.sim.world import SimWorld, free_rects
+
+HOSPITAL = Path(reasonnav.sim.__file__).parent / "worlds" / "hospital.yaml"
+HFOV = math.radians(69.0)
+
+
+def _cam(x: float, y: float, yaw: float, tilt: float, z: float) -> np.ndarray:
+    fwd = np.array([math.cos(yaw) * math.cos(tilt), math.sin(yaw) * math.cos(tilt), math.sin(tilt)])
+    right = np.array([math.sin(yaw), -math.cos(yaw), 0.0])
+    T = np.eye(4)
+    T[:3, 0], T[:3, 1], T[:3, 2], T[:3, 3] = right, np.cross(fwd, right), fwd, [x, y, z]
+    return T
+
+
+def _poses(plan, level: int, z: float, n: int, seed: int) -> list[np.ndarray]:
+    rng = np.random.default_rng(seed)
+    rects = [r for r in free_rects(plan, level) if r[2] - r[0] > 1.0 and r[3] - r[1] > 1.0]
+    out = []
+    for _ in range(n):
+        x0, y0, x1, y1 = rects[int(rng.integers(len(rects)))]
+        out.append(_cam(rng.uniform(x0 + 0.4, x1 - 0.4), rng.uniform(y0 + 0.4, y1 - 0.4),
+                        rng.uniform(-math.pi, math.pi), rng.uniform(-0.6, 0.6), z))
+    return out
+
+
+def _compare(world: SimWorld, poses: list[np.ndarray], size: tuple[int, int],
+             reference: SimWorld | None = None) -> tuple[int, float]:
+    """Frames with the planes rasterised (by ``reference``, or ``world`` with them switched off) and
+    drawn analytically: (floor/ceiling pixels, worst relative depth difference)."""
+    plane_px, worst = 0, 0.0
+    bodies = {q[0] for qs in world._planes.values() for q in qs}
+    for T in poses:
+        if reference is None:
+            world.analytic_planes = False
+        rgb_a, depth_a, seg_a = (reference or world).render(T, *size, HFOV)
+        world.analytic_planes = True
+        rgb_b, depth_b, seg_b = world.render(T, *size, HFOV)
+        assert np.array_equal(seg_a, seg_b) and np.array_equal(rgb_a, rgb_b)
+        assert np.array_equal(np.isfinite(depth_a), np.isfinite(depth_b))
+        fin = np.isfinite(depth_a)
+        worst = max(worst, float(np.max(np.abs(depth_a[fin] - depth_b[fin]) / depth_a[fin])))
+        plane_px += int(np.isin(seg_a, list(bodies)).sum())
+    return plane_px, worst
+
+
+def test_hospital_frames_match_the_rasterised_planes() -> None:
+    plan = load_floorplan(HOSPITAL)
+    world = SimWorld(plan)
+    try:
+        level = plan.start.floor
+        world.set_active_level(level)
+        z = world.floor_z(level) + 1.45
+        px, worst = _compare(world, _poses(plan, level, z, 30, 0), (160, 120))
+        assert px > 30 * 160 * 120 * 0.2  # the floor and ceiling fill a good part of every frame
+        assert worst < 1e-4  # z-buffer rounding only
+        px, worst = _compare(world, _poses(plan, level, z, 2, 1), (960, 720))
+        assert px > 0 and worst < 1e-4
+    finally:
+        world.close()
+
+
+def test_multi_floor_building_with_every_floor_in_place_and_the_render_mirror() -> None:
+    plan = generate(rooms=24, floors=2, seed=3)
+    reference = SimWorld(plan, cull_renders=False, analytic_planes=False)
+    try:
+        top = max(reference.levels)
+        z = reference.floor_z(top) + 1.45  # every floor in place: the lower floor lies beyond the planes
+        for cull in (False, True):
+            world = SimWorld(plan, cull_renders=cull)
+            try:
+                px, worst = _compare(world, _poses(plan, top, z, 12, 2), (160, 120), reference)
+                assert px > 0 and worst < 1e-4
+                if cull:  # the mirror never holds the planes
+                    assert world.mirror is not None
+                    assert not any(b in world.mirror.bodies for qs in world._planes.values() for b, _, _ in qs)
+            finally:
+                world.close()
+    finally:
+        reference.close()
+
+
+def test_planes_are_learnt_in_their_shaded_colour() -> None:
+    world = SimWorld(load_floorplan(HOSPITAL))
+    try:
+        (floor, zf, _), (ceiling, zc, _) = world._planes[world.levels[0]]
+        assert zc > zf
+        f, c = world._plane_colour(floor, zf, up=True), world._plane_colour(ceiling, zc, up=False)
+        assert f.dtype == np.uint8 and not np.array_equal(f, c)
+        assert int(c[0]) > int(f[0])  # a light ceiling over a darker floor
+    finally:
+        world.close()
