@@ -65,13 +65,12 @@ class MirrorStats:
 def _mesh_radius(path: str, scale: Any = None) -> float:
     """Largest distance of an OBJ file's vertices from its origin (with an optional mesh scale)."""
     s = np.ones(3) if scale is None else np.abs(np.asarray(scale, dtype=float).reshape(-1)[:3])
-    best = 0.0
     with open(path, encoding="utf-8") as f:
-        for line in f:
-            if line.startswith("v "):
-                v = np.array([float(t) for t in line.split()[1:4]]) * s
-                best = max(best, float(np.linalg.norm(v)))
-    return best
+        rows = [line.split()[1:4] for line in f if line.startswith("v ")]
+    if not rows:
+        return 0.0
+    v = np.asarray(rows, dtype=float) * s
+    return float(np.sqrt((v * v).sum(axis=1)).max())
 
 
 def _shape_radius(shape_type: int, kw: dict[str, Any], index: int | None = None) -> float:

@@ -813,7 +813,7 @@ class SimWorld:
 
     def _texture(self, key: str, image: np.ndarray) -> int:
         if key not in self._textures:
-            path = textures.save_texture(image, self._dir / f"tex_{len(self._textures)}.png")
+            path = textures.save_texture(image, self._dir / f"tex_{len(self._textures)}.bmp")
             self._textures[key] = p.loadTexture(str(path), physicsClientId=self.client)
             if self.mirror is not None:
                 self.mirror.texture(self._textures[key], str(path))

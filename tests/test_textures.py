@@ -68,3 +68,19 @@ def test_quad_obj(tmp_path):
     assert text.count("\nv ") == 4 and text.count("\nf ") == 2 and text.count("\nvt ") == 4
     with pytest.raises(textures.TextureError):
         textures.write_quad_obj(tmp_path / "bad.obj", 0.0, 1.0)
+
+
+def test_save_texture_writes_a_lossless_bmp_that_pybullet_loads(tmp_path) -> None:
+    import cv2
+    import pybullet as p
+
+    img = np.random.default_rng(0).integers(0, 256, (37, 53, 3), dtype=np.uint8)
+    path = textures.save_texture(img, tmp_path / "t.bmp")
+    assert np.array_equal(cv2.imread(str(path))[:, :, ::-1], img)
+    client = p.connect(p.DIRECT)
+    try:
+        assert p.loadTexture(str(path), physicsClientId=client) >= 0
+    finally:
+        p.disconnect(physicsClientId=client)
+    with pytest.raises(textures.TextureError):
+        textures.save_texture(img[:, :, 0], tmp_path / "bad.bmp")
