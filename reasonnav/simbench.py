@@ -17,6 +17,7 @@ import argparse
 import functools
 import importlib
 import multiprocessing as mp
+import queue as queue_mod
 import resource
 import sys
 import tempfile
@@ -185,6 +186,27 @@ def _probe(case: dict[str, Any], queue: Any) -> None:
         queue.put({"name": case["name"], "error": f"{type(exc).__name__}: {exc}"[:400]})
 
 
+def await_result(proc: Any, queue: Any, name: str, timeout: float) -> dict[str, Any]:
+    """The result a case's process puts on ``queue``, or an error as soon as it has died without one.
+
+    Polled once a second, so a child killed or crashed before posting is reported at once instead of
+    after the whole ``timeout``.
+    """
+    waited = 0.0
+    while True:
+        try:
+            return queue.get(timeout=1.0)
+        except queue_mod.Empty:
+            waited += 1.0
+        if not proc.is_alive():
+            try:
+                return queue.get(timeout=1.0)  # posted just before it exited
+            except queue_mod.Empty:
+                return {"name": name, "error": f"no result (the case's process exited with code {proc.exitcode})"}
+        if waited >= timeout:
+            return {"name": name, "error": f"no result within {timeout:.0f} s"}
+
+
 def run_case(case: dict[str, Any], timeout: float = 3600.0) -> dict[str, Any]:
     """Run one case in a fresh spawned process and return its figures (or ``{"error": ...}``)."""
     ctx = mp.get_context("spawn")
@@ -192,9 +214,7 @@ def run_case(case: dict[str, Any], timeout: float = 3600.0) -> dict[str, Any]:
     proc = ctx.Process(target=_probe, args=(case, queue), daemon=True)
     proc.start()
     try:
-        return queue.get(timeout=timeout)
-    except Exception:  # noqa: BLE001 - queue.Empty or a dead child: say so
-        return {"name": case["name"], "error": f"no result (exit code {proc.exitcode})"}
+        return await_result(proc, queue, case["name"], timeout)
     finally:
         proc.join(timeout=30)
         if proc.is_alive():

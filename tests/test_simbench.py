@@ -85,3 +85,18 @@ def test_the_world_build_is_charged_to_its_own_component() -> None:
     finally:
         SimWorld.__init__ = orig
     assert acct.calls["world build (once)"] == 1 and acct.seconds["world build (once)"] > 0
+
+
+def test_a_case_process_that_dies_without_a_result_is_reported_at_once() -> None:
+    import multiprocessing as mp
+    import os
+
+    from reasonnav.simbench import await_result
+
+    ctx = mp.get_context("spawn")
+    queue = ctx.Queue()
+    proc = ctx.Process(target=os._exit, args=(3,), daemon=True)
+    proc.start()
+    out = await_result(proc, queue, "dies", timeout=600.0)  # returns within seconds, not 600 s
+    proc.join(timeout=10)
+    assert out["name"] == "dies" and "exited with code 3" in out["error"]
