@@ -337,6 +337,9 @@ def main(argv: list[str] | None = None) -> int:
                    help="robot seconds of the generated-building episode (default 240)")
     p.add_argument("--skip-hospital", action="store_true", help="only the generated building")
     p.add_argument("--strict", action="store_true", help="exit 1 when a target is missed")
+    p.add_argument("--no-warmup", action="store_true",
+                   help="skip the warm-up episode (a 3 s h01 run first, so the numba kernels of the planner and "
+                   "mapper are compiled once into their on-disk cache instead of inside the first measured case)")
     args = p.parse_args(argv)
     args.baseline = [] if args.no_baseline else (args.baseline or ["no-reuse", "320x240"])
     try:
@@ -345,6 +348,14 @@ def main(argv: list[str] | None = None) -> int:
         p.error(str(exc))
     results = []
     t0 = time.perf_counter()
+    if not args.no_warmup and cases:
+        warm = dict(next((c for c in cases if not c.get("generate")), cases[0]), name="warm-up", time_limit=3.0)
+        if warm.get("generate"):
+            warm = _big_goal(warm)
+        out = run_case(warm)
+        print(f"warm-up: {out.get('cpu', 0.0):.1f} s CPU (a 3 s episode: numba kernels compiled or loaded "
+              f"from their cache, not counted in any case)" if "error" not in out else
+              f"warm-up: {out['error']} (the first case may include compiling the numba kernels)", flush=True)
     for case in cases:
         if case.get("generate"):
             case = _big_goal(case)
