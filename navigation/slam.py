@@ -57,10 +57,30 @@ class SlamConfig:
         icp_iterations: Gauss-Newton iterations per match.
         icp_max_dist: metres; correspondences farther apart are ignored (front end).
         sigma_point: metres, noise of one point-to-line residual (weights the residuals).
+        normal_compat: cosine; a correspondence counts only when the scan point's own normal (from its
+            scan neighbours, oriented towards the lidar) and the map point's agree this well (0.96:
+            16 deg). Nearest-neighbour pairs across a corner, from the far side of a thin wall or onto a
+            map point whose normal is tilted by a neighbourhood that spans two walls are model errors:
+            on noise-free scans against a map built at the true poses they gave the match a heading
+            error of 2.7e-4 rad (std) with a bias of +1.8e-5 rad per match on the generated building's
+            route, which the keyframe chain accumulates. 0: off.
+        icp_tukey: metres; from the third Gauss-Newton step on, residuals are weighted by Tukey's
+            biweight with this cut-off (0 beyond it) instead of a Huber loss, so correspondences onto
+            another surface (a wall seen beyond the local map's end matched to a parallel face, a door
+            leaf) stop pulling once the match has converged. With ``normal_compat`` the heading error
+            above fell to 0.7e-4 rad (std) and the bias to 0.2e-5 (noise-free) / 0.7e-5 (5 mm noise).
+            0: Huber throughout.
         icp_info_scale: the scan match's information (J^T W J of its residuals) is multiplied by this
             before it is weighed against the odometry: neighbouring residuals are correlated (one
             wall, one normal), so the raw sum is far more confident than the match is (measured on
-            the hospital: along a corridor the match errs 4 mm per 0.5 m where odometry errs 0.6 mm).
+            the hospital with the old Huber-only matcher: along a corridor the match erred 4 mm per
+            0.5 m where odometry errs 0.6 mm, so 1 was right then). With ``normal_compat`` and
+            ``icp_tukey`` the match is better than its ``sigma_point`` information states: on recorded
+            drives (5 mm lidar noise, map at the true poses) its mean chi-square against that information
+            is 0.28 (hospital) / 0.23 (generated building) where 3 would be calibrated, heading error
+            std 2.0e-4 / 1.7e-4 rad against 8.1e-4 / 7.4e-4 stated. 4 is the conservative end of that
+            (cross-corridor 4-5x, heading 16-20x; mean chi-square then 1.1 / 0.9, 0.3 % / 0.1 % of matches
+            beyond the 99 % bound), since consecutive scans' errors are correlated.
             0 turns the scans off in the front end (dead reckoning; loop closures still correct).
         odom_noise: the odometry's stated noise model, the std of one increment: (metres per metre
             driven, radians per radian turned, radians of heading drift per metre). A real base
@@ -104,7 +124,9 @@ class SlamConfig:
     icp_iterations: int = 8
     icp_max_dist: float = 0.3
     sigma_point: float = 0.02
-    icp_info_scale: float = 1.0
+    normal_compat: float = 0.96
+    icp_tukey: float = 0.03
+    icp_info_scale: float = 4.0
     odom_noise: tuple[float, float, float] = (0.005, 0.005, 0.001)
     odom_slip: tuple[float, float] = (0.0, 0.0)
     odom_noise_scale: float = 2.0
@@ -153,7 +175,9 @@ class SlamConfig:
         for name in ("local_keyframes", "point_stride", "icp_iterations"):
             if int(getattr(self, name)) < 1:
                 raise SlamError(f"SlamConfig.{name} must be >= 1, got {getattr(self, name)!r}")
-        for name in ("icp_info_scale", "odom_noise_scale", "loop_gate", "loop_huber"):
+        if not 0 <= self.normal_compat < 1:
+            raise SlamError(f"SlamConfig.normal_compat must be in [0, 1), got {self.normal_compat!r}")
+        for name in ("icp_info_scale", "odom_noise_scale", "loop_gate", "loop_huber", "icp_tukey"):
             if not getattr(self, name) >= 0:
                 raise SlamError(f"SlamConfig.{name} must be >= 0, got {getattr(self, name)!r}")
         if min(self.odom_noise) < 0 or min(self.odom_slip) < 0:
@@ -212,6 +236,25 @@ def point_normals(pts: np.ndarray, k: int = 6) -> tuple[np.ndarray, np.ndarray]:
     return normals, flat
 
 
+def scan_features(scan: LaserScan, stride: int = 1) -> tuple[np.ndarray, np.ndarray]:
+    """A scan's line-like returns (robot frame) with unit normals oriented towards the lidar.
+
+    Returns whose neighbourhood is not line-like (corners, clutter) are dropped; then every
+    ``stride``-th return is kept.
+
+    Returns:
+        (points (N, 2), normals (N, 2)).
+    """
+    pts = scan_points(scan, 1)
+    normals, flat = point_normals(pts)
+    pts, normals = pts[flat], normals[flat]
+    # The lidar (the frame's origin) sees a surface from its front: orient each normal towards it, so
+    # the two faces of a thin wall are told apart.
+    flip = np.einsum("ij,ij->i", normals, pts) > 0
+    normals[flip] *= -1.0
+    return pts[::stride], normals[::stride]
+
+
 @dataclass
 class MatchResult:
     """An ICP result.
@@ -242,7 +285,8 @@ class LocalMap:
         self.tree = cKDTree(pts) if len(pts) else None
 
     def match(self, pts: np.ndarray, guess: np.ndarray, max_dist: float, iterations: int, sigma: float,
-              prior: np.ndarray | None = None, inlier_dist: float = 0.05, scale: float = 1.0) -> MatchResult:
+              prior: np.ndarray | None = None, inlier_dist: float = 0.05, scale: float = 1.0,
+              normals: np.ndarray | None = None, compat: float = 0.0, tukey: float = 0.0) -> MatchResult:
         """Point-to-line ICP of robot-frame ``pts`` from ``guess`` (Gauss-Newton, Huber weights).
 
         Args:
@@ -254,6 +298,12 @@ class LocalMap:
             prior: 3x3 information of a prior towards ``guess`` (None: no prior).
             inlier_dist: metres, for the inlier fraction reported.
             scale: the residuals' information is multiplied by this against the prior's.
+            normals: (N, 2) robot-frame normals of ``pts`` oriented towards the lidar
+                (:func:`scan_features`); with ``compat`` > 0 a pair counts only when this normal and the
+                map point's (both oriented) have a dot product above ``compat``.
+            compat: cosine threshold of that check (0: off).
+            tukey: metres; from the third step on, Tukey biweight weights with this cut-off replace
+                the Huber weights (0: Huber throughout).
 
         Returns:
             The match (the guess itself when there is nothing to match).
@@ -263,22 +313,31 @@ class LocalMap:
             return MatchResult(x, 0.0, math.inf, len(pts))
         w_pt = 1.0 / sigma**2
         huber = 2.0 * sigma
+        use_compat = normals is not None and compat > 0
         info = np.zeros((3, 3))
         for it in range(iterations):
             world = transform_points(x, pts)
             dist, idx = self.tree.query(world, distance_upper_bound=max_dist if it < 2 else max(max_dist * 0.5, 0.1))
             ok = np.isfinite(dist)
+            c, s = math.cos(x[2]), math.sin(x[2])
+            if use_compat:
+                nw = np.column_stack([c * normals[:, 0] - s * normals[:, 1], s * normals[:, 0] + c * normals[:, 1]])
+                ok &= np.einsum("ij,ij->i", nw, self.normals[np.minimum(idx, len(self.pts) - 1)]) > compat
             if ok.sum() < 10:
                 break
             q, n, p, wp = self.pts[idx[ok]], self.normals[idx[ok]], pts[ok], world[ok]
             r = np.einsum("ij,ij->i", n, wp - q)
-            c, s = math.cos(x[2]), math.sin(x[2])
             # d(world)/d(yaw) = R' p
             dpx = -s * p[:, 0] - c * p[:, 1]
             dpy = c * p[:, 0] - s * p[:, 1]
             J = np.column_stack([n[:, 0], n[:, 1], n[:, 0] * dpx + n[:, 1] * dpy])
             a = np.abs(r)
-            w = np.where(a <= huber, 1.0, huber / np.maximum(a, 1e-12)) * w_pt
+            if tukey > 0 and it >= 2:
+                w = np.where(a < tukey, (1.0 - (a / tukey) ** 2) ** 2, 0.0) * w_pt
+                if int((w > 0).sum()) < 10:
+                    break
+            else:
+                w = np.where(a <= huber, 1.0, huber / np.maximum(a, 1e-12)) * w_pt
             H = (J * w[:, None]).T @ J
             info = H
             g = (J * w[:, None]).T @ r
@@ -295,7 +354,7 @@ class LocalMap:
                 break
             x = x + dx
             x[2] = wrap_angle(x[2])
-            if abs(dx[0]) + abs(dx[1]) < 1e-4 and abs(dx[2]) < 1e-4:
+            if abs(dx[0]) + abs(dx[1]) < 1e-4 and abs(dx[2]) < 1e-4 and (tukey <= 0 or it >= 2):
                 break
         world = transform_points(x, pts)
         dist, idx = self.tree.query(world, distance_upper_bound=inlier_dist)
@@ -456,14 +515,15 @@ class Slam2D:
         cov = cfg.odometry_cov(inc)
         R = _rot3(self._pose[2] if self._pose is not None else o[2])
         self._acc_cov = self._acc_cov + cov  # translation noise is isotropic: the frame does not matter
-        pts = scan_points(scan, cfg.point_stride)
+        feats = scan_features(scan, 1)  # line-like returns with oriented normals (the keyframe's, if one)
+        pts, nrm = feats[0][:: cfg.point_stride], feats[1][:: cfg.point_stride]
         pose = pred
         self._last_info = np.zeros((3, 3))
         if self.keyframes:
             local = self._local_map()
             prior = np.linalg.inv(R @ cov @ R.T)
             m = local.match(pts, pred, cfg.icp_max_dist, cfg.icp_iterations, cfg.sigma_point, prior=prior,
-                            scale=cfg.icp_info_scale)
+                            scale=cfg.icp_info_scale, normals=nrm, compat=cfg.normal_compat, tukey=cfg.icp_tukey)
             if m.inliers >= 0.3 and np.isfinite(m.rmse):
                 pose = m.pose
                 self._last_info = m.info * cfg.icp_info_scale
@@ -473,7 +533,7 @@ class Slam2D:
         self.stats.cpu_match_s += t1 - t0
         self._pose, self._last_odom = pose, o
         if self._need_keyframe(pose):
-            self._add_keyframe(pose, pts, scan)
+            self._add_keyframe(pose, feats, (pts, nrm), scan)
         p2 = Pose2D(float(pose[0]), float(pose[1]), float(pose[2]))
         t2 = time.process_time()
         self.mapper.integrate(scan, p2)  # raw odometry mapping pays this too
@@ -489,10 +549,9 @@ class Slam2D:
         d = between(self.keyframes[-1].pose, pose)
         return math.hypot(d[0], d[1]) >= self.config.keyframe_distance or abs(d[2]) >= self.config.keyframe_angle
 
-    def _add_keyframe(self, pose: np.ndarray, pts_strided: np.ndarray, scan: LaserScan) -> None:
-        pts = scan_points(scan, 1)
-        normals, flat = point_normals(pts)
-        kf = Keyframe(id=len(self.keyframes), pose=pose.copy(), points=pts[flat], normals=normals[flat], scan=scan,
+    def _add_keyframe(self, pose: np.ndarray, feats: tuple[np.ndarray, np.ndarray],
+                      strided: tuple[np.ndarray, np.ndarray], scan: LaserScan) -> None:
+        kf = Keyframe(id=len(self.keyframes), pose=pose.copy(), points=feats[0], normals=feats[1], scan=scan,
                       stamp=scan.stamp)
         if self.keyframes:
             prev = self.keyframes[-1]
@@ -507,7 +566,7 @@ class Slam2D:
         self.stats.keyframes += 1
         if scan.stamp >= self._next_loop:
             t0 = time.process_time()
-            closed = self._try_loop(kf, pts_strided)
+            closed = self._try_loop(kf, *strided)
             self.stats.cpu_loop_s += time.process_time() - t0
             if closed:
                 self._optimise()
@@ -533,7 +592,7 @@ class Slam2D:
             return LocalMap(np.zeros((0, 2)), np.zeros((0, 2)))
         return LocalMap(np.concatenate(pts), np.concatenate(nrm))
 
-    def _try_loop(self, kf: Keyframe, pts: np.ndarray) -> bool:
+    def _try_loop(self, kf: Keyframe, pts: np.ndarray, nrm: np.ndarray) -> bool:
         """Match a new keyframe against earlier keyframes near it; add accepted loop edges."""
         cfg = self.config
         last = kf.id - cfg.loop_min_separation
@@ -548,20 +607,21 @@ class Slam2D:
         self.stats.loop_attempts += 1
         ids = list(range(max(0, j - 3), min(last + 1, j + 4)))
         sub = self._submap(ids)
+        feat = {"normals": nrm, "compat": cfg.normal_compat, "tukey": cfg.icp_tukey}
         m = sub.match(pts, kf.pose, cfg.loop_max_dist, cfg.icp_iterations * 2, cfg.sigma_point,
-                      inlier_dist=cfg.loop_inlier_dist)
+                      inlier_dist=cfg.loop_inlier_dist, **feat)
         if m.inliers < cfg.loop_min_inliers or m.rmse > cfg.loop_max_rmse:
             # ICP from the estimate did not converge: a coarse correlative search over the drift window
             # (fraction of points near a map point), then ICP from its best cell.
             start = self._coarse_search(sub, pts, kf.pose)
             m = sub.match(pts, start, cfg.loop_max_dist, cfg.icp_iterations * 2, cfg.sigma_point,
-                          inlier_dist=cfg.loop_inlier_dist)
+                          inlier_dist=cfg.loop_inlier_dist, **feat)
             self.stats.coarse_searches += 1
             if m.inliers < cfg.loop_min_inliers or m.rmse > cfg.loop_max_rmse:
                 return False
         # A second, tighter pass from the result confirms convergence (not a local minimum far off).
         m2 = sub.match(pts, m.pose, cfg.loop_inlier_dist * 2, cfg.icp_iterations, cfg.sigma_point,
-                       inlier_dist=cfg.loop_inlier_dist)
+                       inlier_dist=cfg.loop_inlier_dist, **feat)
         if m2.inliers < cfg.loop_min_inliers or np.linalg.norm(m2.pose[:2] - m.pose[:2]) > 0.02:
             return False
         # A corridor leaves the match free along it: such a "closure" can slide anywhere, reject it.
