@@ -666,12 +666,12 @@ class SimWorld:
         eye = world_T_cam[:3, 3]
         fx = (w / 2.0) / math.tan(hfov / 2.0)
         # The camera ray of each pixel (optical frame, z = 1), in world axes, sampled where the tiny
-        # renderer samples: half a pixel below the centre (rows fixed against its depth, to z-buffer
-        # rounding). Columns do not matter here: the camera has no roll.
-        cols = (np.arange(w) - (w - 1) / 2.0) / fx
+        # renderer samples: half a pixel left of and below the centre (fitted against its depth, to
+        # z-buffer rounding, with a rolled camera; without roll the column does not move the depth).
+        cols = (np.arange(w) - 0.5 - (w - 1) / 2.0) / fx
         rows = (np.arange(h) + 0.5 - (h - 1) / 2.0) / fx
         R = world_T_cam[:3, :3]
-        d = [R[k, 0] * cols[None, :] + R[k, 1] * rows[:, None] + R[k, 2] for k in range(3)]
+        level_camera = R[2, 0] == 0.0  # no roll: a ray's height gain, hence its plane depth, is per row
         below = [q for q in planes if q[1] < eye[2]]
         above = [q for q in planes if q[1] > eye[2]]
         flat_rgb, flat_seg, flat_zb = rgb.reshape(-1, 3), seg.ravel(), zb.ravel()
@@ -679,21 +679,48 @@ class SimWorld:
             if not group:
                 continue
             body, zp, (x0, y0, x1, y1) = (max if sign < 0 else min)(group, key=lambda q: q[1])
-            sel = d[2] * sign > 1e-12
-            with np.errstate(divide="ignore", invalid="ignore"):
-                t = np.where(sel, (zp - eye[2]) / d[2], np.inf)  # = the depth along the optical axis
-            hx, hy = eye[0] + t * d[0], eye[1] + t * d[1]
-            sel &= (t >= near) & (t <= far) & (hx >= x0) & (hx <= x1) & (hy >= y0) & (hy <= y1)
-            if not sel.any():
-                continue
-            # The z-buffer value the renderer stores for that depth (the inverse of render's conversion).
-            zq = ((far - far * near / t[sel]) / (far - near)).astype(np.float32)
-            idx = np.flatnonzero(sel)
-            nearer = zq < flat_zb[idx]
-            idx, zq = idx[nearer], zq[nearer]
-            flat_rgb[idx] = self._plane_colour(body, zp, up=sign < 0)
-            flat_seg[idx] = body
-            flat_zb[idx] = zq
+            if level_camera:
+                dz = R[2, 1] * rows + R[2, 2]  # per row
+                ok_row = dz * sign > 1e-12
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    t = np.where(ok_row, (zp - eye[2]) / np.where(ok_row, dz, 1.0), np.inf)
+                ok_row &= (t >= near) & (t <= far)
+                if not ok_row.any():
+                    continue
+                # Where along each row the rays meet the plane: linear in the column, so a row whose two
+                # end hits lie inside the quad lies inside it whole; only the others are checked per pixel.
+                ends = cols[[0, -1]]
+                ex = eye[0] + t[:, None] * (R[0, 0] * ends[None, :] + R[0, 1] * rows[:, None] + R[0, 2])
+                ey = eye[1] + t[:, None] * (R[1, 0] * ends[None, :] + R[1, 1] * rows[:, None] + R[1, 2])
+                inside = ((ex >= x0) & (ex <= x1) & (ey >= y0) & (ey <= y1)).all(axis=1)
+                zq_row = np.where(ok_row, (far - far * near / np.where(ok_row, t, 1.0)) / (far - near),
+                                  2.0).astype(np.float32)
+                sel = zq_row[:, None] < zb  # the z-test (invalid rows carry 2.0, never nearer)
+                partial = np.flatnonzero(ok_row & ~inside)
+                if partial.size:
+                    tp = t[partial, None]
+                    hx = eye[0] + tp * (R[0, 0] * cols[None, :] + R[0, 1] * rows[partial, None] + R[0, 2])
+                    hy = eye[1] + tp * (R[1, 0] * cols[None, :] + R[1, 1] * rows[partial, None] + R[1, 2])
+                    sel[partial] &= (hx >= x0) & (hx <= x1) & (hy >= y0) & (hy <= y1)
+                idx = np.flatnonzero(sel)
+                zq = np.broadcast_to(zq_row[:, None], (h, w)).ravel()[idx]
+            else:  # a rolled camera: every pixel on its own
+                d = [R[k, 0] * cols[None, :] + R[k, 1] * rows[:, None] + R[k, 2] for k in range(3)]
+                sel = d[2] * sign > 1e-12
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    t = np.where(sel, (zp - eye[2]) / d[2], np.inf)
+                hx, hy = eye[0] + t * d[0], eye[1] + t * d[1]
+                sel &= (t >= near) & (t <= far) & (hx >= x0) & (hx <= x1) & (hy >= y0) & (hy <= y1)
+                if not sel.any():
+                    continue
+                zq = ((far - far * near / t[sel]) / (far - near)).astype(np.float32)
+                idx = np.flatnonzero(sel)
+                nearer = zq < flat_zb[idx]
+                idx, zq = idx[nearer], zq[nearer]
+            if idx.size:
+                flat_rgb[idx] = self._plane_colour(body, zp, up=sign < 0)
+                flat_seg[idx] = body
+                flat_zb[idx] = zq
 
     def close(self) -> None:
         """Disconnect the client (if this world opened it) and remove the temporary mesh files."""

@@ -67,6 +67,15 @@ def test_hospital_frames_match_the_rasterised_planes() -> None:
         assert worst < 1e-4  # z-buffer rounding only
         px, worst = _compare(world, _poses(plan, level, z, 2, 1), (960, 720))
         assert px > 0 and worst < 1e-4
+        # A rolled camera (not the robot's, but any caller's) takes the per-pixel path.
+        rolled = []
+        for T in _poses(plan, level, z, 6, 4):
+            c, s = math.cos(0.3), math.sin(0.3)
+            R = T.copy()
+            R[:3, 0], R[:3, 1] = c * T[:3, 0] + s * T[:3, 1], -s * T[:3, 0] + c * T[:3, 1]
+            rolled.append(R)
+        px, worst = _compare(world, rolled, (160, 120))
+        assert px > 0 and worst < 1e-4
     finally:
         world.close()
 
