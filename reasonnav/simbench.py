@@ -158,6 +158,11 @@ def _probe(case: dict[str, Any], queue: Any) -> None:
         acct.install()
         from reasonnav.episode import EpisodeConfig, run_episode
 
+        if case.get("warmup"):  # compile (or load) the planner's kernels too: a 3 s episode may not plan
+            from reasonnav.navigation import planner
+
+            planner.warmup()
+
         with tempfile.TemporaryDirectory(prefix="reasonnav_bench_sim_") as tmp:
             world = case["world"]
             if case.get("generate"):
@@ -349,7 +354,8 @@ def main(argv: list[str] | None = None) -> int:
     results = []
     t0 = time.perf_counter()
     if not args.no_warmup and cases:
-        warm = dict(next((c for c in cases if not c.get("generate")), cases[0]), name="warm-up", time_limit=3.0)
+        warm = dict(next((c for c in cases if not c.get("generate")), cases[0]), name="warm-up", time_limit=3.0,
+                    warmup=True)
         if warm.get("generate"):
             warm = _big_goal(warm)
         out = run_case(warm)
