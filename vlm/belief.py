@@ -166,14 +166,14 @@ class BeliefMap:
         ex = np.array(to_px((1.0, 0.0)), float) - o
         ey = np.array(to_px((0.0, 1.0)), float) - o
         inv = np.linalg.inv(np.column_stack([ex, ey]))
-        if inv[0, 1] == 0.0 and inv[1, 0] == 0.0:
+        if abs(inv[0, 1]) <= 1e-12 * abs(inv[0, 0]) and abs(inv[1, 0]) <= 1e-12 * abs(inv[1, 1]):
             # Axis-aligned (North up, the decision pictures): a column's cell depends only on u and a
             # row's only on v, so two 1-D lookups give the same cells as the per-pixel product below.
             c = np.floor((inv[0, 0] * (np.arange(w) + 0.5 - o[0]) - self.origin[0]) / self.cell).astype(int)
             r = np.floor((inv[1, 1] * (np.arange(h) + 0.5 - o[1]) - self.origin[1]) / self.cell).astype(int)
             cok = (c >= 0) & (c < self.shape[1])
             rok = (r >= 0) & (r < self.shape[0])
-            a = np.zeros((h, w))
+            a = np.zeros((h, w), np.float32)
             a[np.ix_(rok, cok)] = alpha * strength[np.ix_(r[rok], c[cok])]
         else:
             vv, uu = np.mgrid[0:h, 0:w]
@@ -185,11 +185,14 @@ class BeliefMap:
             a = np.zeros(h * w)
             a[ok] = alpha * strength[r[ok], c[ok]]
             a = a.reshape(h, w)
-        # Blend only the tinted pixels (an untinted one is unchanged: a = 0 leaves it as it is).
+        # Blend only the tinted pixels (an untinted one is unchanged: a = 0 leaves it as it is), in
+        # float32 and in place: a 768 px picture's float64 temporaries were ~50 MB of an episode's peak.
         sel = a > 0
-        av = a[sel][:, None]
-        tint = np.array([255.0, 120.0, 0.0])
-        out[sel] = (out[sel].astype(float) * (1.0 - av) + tint * av).astype(np.uint8)
+        av = a[sel].astype(np.float32)[:, None]
+        px = out[sel].astype(np.float32)
+        px *= 1.0 - av
+        px += np.array([255.0, 120.0, 0.0], np.float32) * av
+        out[sel] = px.astype(np.uint8)
         return out
 
 def draw_on_decision_map(
