@@ -605,14 +605,20 @@ class SimWorld:
             for body, (pos, orn) in parked:
                 p.resetBasePositionAndOrientation(body, pos, orn, physicsClientId=self.client)
         rgb = np.reshape(np.asarray(rgba, dtype=np.uint8), (height, width, 4))[:, :, :3].copy()
-        zb = np.reshape(np.asarray(zbuf, dtype=np.float32), (height, width))
-        seg = np.reshape(np.asarray(seg, dtype=np.int64), (height, width))
-        seg = np.where(seg < 0, -1, seg & ((1 << 24) - 1)).astype(np.int32)
+        zb = np.array(np.reshape(np.asarray(zbuf, dtype=np.float32), (height, width)))  # own, writable
+        # Body ids in the low 24 bits (link bits above; -1 background), in int32 and in place: a
+        # 960x720 frame's int64 temporaries were part of an episode's peak memory.
+        seg = np.array(np.reshape(np.asarray(seg, dtype=np.int32), (height, width)))
+        background = seg < 0
+        seg &= (1 << 24) - 1
+        seg[background] = -1
         if self.mirror is not None:
             seg = self.mirror.segmentation_to_world(seg)
         if planes:
             self._draw_planes(planes, world_T_cam, hfov, near, far, rgb, zb, seg)
-        depth = (far * near / (far - (far - near) * zb)).astype(np.float32)
+        depth = np.float32(far - near) * zb
+        np.subtract(np.float32(far), depth, out=depth)
+        np.divide(np.float32(far * near), depth, out=depth)
         depth[zb >= 1.0 - 1e-7] = np.inf
         return rgb, depth, seg
 
