@@ -67,20 +67,22 @@ class SlamConfig:
         icp_tukey: metres; from the third Gauss-Newton step on, residuals are weighted by Tukey's
             biweight with this cut-off (0 beyond it) instead of a Huber loss, so correspondences onto
             another surface (a wall seen beyond the local map's end matched to a parallel face, a door
-            leaf) stop pulling once the match has converged. With ``normal_compat`` the heading error
-            above fell to 0.7e-4 rad (std) and the bias to 0.2e-5 (noise-free) / 0.7e-5 (5 mm noise).
-            0: Huber throughout.
+            leaf) stop pulling once the match has converged. With ``normal_compat`` and the normals'
+            line check (:func:`scan_features`) the heading error above fell to 2.4e-5 rad (std) with a
+            bias of 1.3e-6 rad (noise-free); with 5 mm range noise it is 1.7e-4 rad (std; 4.7e-4 with the
+            old matcher), bias 4.4e-6 (1.9e-5 before). 0: Huber throughout.
         icp_info_scale: the scan match's information (J^T W J of its residuals) is multiplied by this
             before it is weighed against the odometry: neighbouring residuals are correlated (one
             wall, one normal), so the raw sum is far more confident than the match is (measured on
             the hospital with the old Huber-only matcher: along a corridor the match erred 4 mm per
             0.5 m where odometry errs 0.6 mm, so 1 was right then). With ``normal_compat`` and
             ``icp_tukey`` the match is better than its ``sigma_point`` information states: on recorded
-            drives (5 mm lidar noise, map at the true poses) its mean chi-square against that information
-            is 0.28 (hospital) / 0.23 (generated building) where 3 would be calibrated, heading error
-            std 2.0e-4 / 1.7e-4 rad against 8.1e-4 / 7.4e-4 stated. 4 is the conservative end of that
-            (cross-corridor 4-5x, heading 16-20x; mean chi-square then 1.1 / 0.9, 0.3 % / 0.1 % of matches
-            beyond the 99 % bound), since consecutive scans' errors are correlated.
+            drives (5 mm lidar noise, map at the true poses, guess 1 cm / 2 mrad off) its mean
+            chi-square against that information is 0.24 (hospital) / 0.20 (generated building) where 3
+            would be calibrated, heading error std 1.9e-4 / 1.7e-4 rad against 8.8e-4 / 8.4e-4 stated.
+            4 is the conservative end of that (cross-corridor 4-5x, heading about 20x; mean chi-square
+            then 0.95 / 0.81, 0.03 % / 0.1 % of matches beyond the 99 % bound), since consecutive scans'
+            errors are correlated.
             0 turns the scans off in the front end (dead reckoning; loop closures still correct).
         odom_noise: the odometry's stated noise model, the std of one increment: (metres per metre
             driven, radians per radian turned, radians of heading drift per metre). A real base
@@ -220,8 +222,16 @@ def scan_points(scan: LaserScan, stride: int = 1) -> np.ndarray:
     return np.column_stack([r[idx] * np.cos(ang[idx]), r[idx] * np.sin(ang[idx])])
 
 
-def point_normals(pts: np.ndarray, k: int = 6) -> tuple[np.ndarray, np.ndarray]:
-    """Unit normals of points by PCA over their k nearest neighbours, and a flatness mask."""
+def point_normals(pts: np.ndarray, k: int = 6, max_dev: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Unit normals of points by PCA over their k nearest neighbours, and a flatness mask.
+
+    Args:
+        pts: (N, 2) points.
+        k: neighbours per point (itself included).
+        max_dev: metres; when given, a neighbourhood is line-like only if every neighbour also lies
+            within this distance of the fitted line (one that reaches round a corner or onto another
+            wall tilts the normal while its eigenvalue ratio can still look flat).
+    """
     n = len(pts)
     if n < 3:
         return np.zeros((n, 2)), np.zeros(n, dtype=bool)
@@ -233,20 +243,23 @@ def point_normals(pts: np.ndarray, k: int = 6) -> tuple[np.ndarray, np.ndarray]:
     w, v = np.linalg.eigh(cov)
     normals = v[:, :, 0]  # smallest eigenvalue's vector
     flat = w[:, 0] < 0.2 * np.maximum(w[:, 1], 1e-12)  # line-like neighbourhood
+    if max_dev is not None:
+        flat &= np.abs(np.einsum("nki,ni->nk", d, normals)).max(axis=1) < max_dev
     return normals, flat
 
 
-def scan_features(scan: LaserScan, stride: int = 1) -> tuple[np.ndarray, np.ndarray]:
+def scan_features(scan: LaserScan, stride: int = 1, max_dev: float | None = 0.05) -> tuple[np.ndarray, np.ndarray]:
     """A scan's line-like returns (robot frame) with unit normals oriented towards the lidar.
 
-    Returns whose neighbourhood is not line-like (corners, clutter) are dropped; then every
-    ``stride``-th return is kept.
+    Returns whose neighbourhood is not line-like (corners, clutter; see :func:`point_normals`,
+    ``max_dev`` metres, 10 standard deviations of the simulated lidar's range noise) are dropped; then
+    every ``stride``-th return is kept.
 
     Returns:
         (points (N, 2), normals (N, 2)).
     """
     pts = scan_points(scan, 1)
-    normals, flat = point_normals(pts)
+    normals, flat = point_normals(pts, max_dev=max_dev)
     pts, normals = pts[flat], normals[flat]
     # The lidar (the frame's origin) sees a surface from its front: orient each normal towards it, so
     # the two faces of a thin wall are told apart.
