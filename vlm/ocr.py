@@ -80,6 +80,11 @@ def engine() -> Any:
                             # Cap the detector's input size: the default upsamples small images to 736 px.
                             "Det.limit_type": "max",
                             "Det.limit_side_len": 960,
+                            # One onnxruntime thread: its default pool spins idle threads, which tripled
+                            # the CPU of a plate reading (61 -> 22 ms, 960x720 det+rec 1130 -> 790 ms) for
+                            # no gain in a process that already keeps the cores busy.
+                            "EngineConfig.onnxruntime.intra_op_num_threads": 1,
+                            "EngineConfig.onnxruntime.inter_op_num_threads": 1,
                         }
                     )
                 except Exception as exc:  # noqa: BLE001 - report any load failure the same way
