@@ -239,10 +239,14 @@ def point_normals(pts: np.ndarray, k: int = 6, max_dev: float | None = None) -> 
     _, nn = cKDTree(pts).query(pts, k=kk)
     nb = pts[nn]  # (n, k, 2)
     d = nb - nb.mean(axis=1, keepdims=True)
-    cov = np.einsum("nki,nkj->nij", d, d) / kk
-    w, v = np.linalg.eigh(cov)
-    normals = v[:, :, 0]  # smallest eigenvalue's vector
-    flat = w[:, 0] < 0.2 * np.maximum(w[:, 1], 1e-12)  # line-like neighbourhood
+    # The 2x2 covariance's eigen-decomposition in closed form (a batched eigh costs several times more).
+    a = np.einsum("nk,nk->n", d[:, :, 0], d[:, :, 0]) / kk
+    b = np.einsum("nk,nk->n", d[:, :, 0], d[:, :, 1]) / kk
+    c = np.einsum("nk,nk->n", d[:, :, 1], d[:, :, 1]) / kk
+    mid, rad = (a + c) / 2.0, np.hypot((a - c) / 2.0, b)
+    phi = 0.5 * np.arctan2(2.0 * b, a - c)  # the major axis (the line's direction)
+    normals = np.column_stack([-np.sin(phi), np.cos(phi)])  # the smallest eigenvalue's vector
+    flat = mid - rad < 0.2 * np.maximum(mid + rad, 1e-12)  # line-like neighbourhood
     if max_dev is not None:
         flat &= np.abs(np.einsum("nki,ni->nk", d, normals)).max(axis=1) < max_dev
     return normals, flat
