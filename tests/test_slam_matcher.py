@@ -120,3 +120,15 @@ def test_incompatible_normals_never_pair() -> None:
     assert np.allclose(m.pose, guess)
     pulled = target.match(south, guess, 0.3, 8, 0.02)  # without the check it snaps onto the wrong face
     assert pulled.pose[1] > 0.04
+
+
+def test_matcher_settings_are_validated() -> None:
+    import pytest
+
+    from reasonnav.navigation.slam import SlamError
+
+    with pytest.raises(SlamError, match="normal_compat"):
+        SlamConfig(normal_compat=1.0).validate()
+    with pytest.raises(SlamError, match="icp_tukey"):
+        SlamConfig(icp_tukey=-0.01).validate()
+    SlamConfig(normal_compat=0.0, icp_tukey=0.0).validate()  # both off: the Huber-only matcher
