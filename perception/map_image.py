@@ -18,7 +18,7 @@ the share of drawn indices the project's OCR recovers from the picture.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -101,9 +101,12 @@ class _View:
 
 def _extent_points(grid: OccupancyGrid, snapshot: Snapshot, trajectory: Sequence[Sequence[float]] | None) -> np.ndarray:
     pts = [[snapshot.robot.x, snapshot.robot.y]]
-    known = np.argwhere(grid.data >= 0)
-    if len(known):
-        (r0, c0), (r1, c1) = known.min(axis=0), known.max(axis=0)
+    # The known cells' bounding box from per-row and per-column flags (argwhere over a whole map made
+    # two int64 indices per known cell: ~20 MB and ~50 ms on the hospital's map, per call).
+    known = grid.data >= 0
+    rows, cols = np.flatnonzero(known.any(axis=1)), np.flatnonzero(known.any(axis=0))
+    if len(rows):
+        r0, r1, c0, c1 = int(rows[0]), int(rows[-1]), int(cols[0]), int(cols[-1])
         ox, oy = grid.origin
         res = grid.resolution
         pts += [[ox + c0 * res, oy + r0 * res], [ox + (c1 + 1) * res, oy + (r1 + 1) * res],
@@ -419,10 +422,21 @@ def render_facing_map(grid: OccupancyGrid, snapshot: Snapshot, size: int = 768,
 def world_to_image(grid: OccupancyGrid, snapshot: Snapshot, xy: tuple[float, float], size: int = 768,
                    trajectory: Sequence[Sequence[float]] | None = None, facing: bool = False) -> tuple[float, float]:
     """Pixel (u, v) where :func:`render_decision_map` (or the facing map) draws map point ``xy``."""
+    return image_mapper(grid, snapshot, size=size, trajectory=trajectory, facing=facing)(xy)
+
+
+def image_mapper(grid: OccupancyGrid, snapshot: Snapshot, size: int = 768,
+                 trajectory: Sequence[Sequence[float]] | None = None,
+                 facing: bool = False) -> Callable[[tuple[float, float]], tuple[float, float]]:
+    """:func:`world_to_image` for many points: the picture's view is worked out once."""
     up = snapshot.robot.yaw if facing else math.pi / 2
     view = _View(up, _extent_points(grid, snapshot, trajectory), size, max(28, size // 24))
-    u, v = view.to_px(np.array(xy, float))[0]
-    return float(u), float(v)
+
+    def to_px(xy: tuple[float, float]) -> tuple[float, float]:
+        u, v = view.to_px(np.array(xy, float))[0]
+        return float(u), float(v)
+
+    return to_px
 
 
 def index_legibility(image: np.ndarray, labels: Sequence[IndexLabel], min_score: float = 0.3) -> tuple[int, int]:

@@ -207,7 +207,6 @@ def draw_on_decision_map(
         snapshot: the snapshot it was drawn from.
         trajectory: the trajectory it was drawn with (these three fix its scale and offset).
     """
-    from reasonnav.perception.map_image import world_to_image
+    from reasonnav.perception.map_image import image_mapper
 
-    size = int(image.shape[0])
-    return belief.draw(image, lambda xy: world_to_image(grid, snapshot, xy, size=size, trajectory=trajectory))
+    return belief.draw(image, image_mapper(grid, snapshot, size=int(image.shape[0]), trajectory=trajectory))
