@@ -29,7 +29,9 @@ from typing import Any, TextIO
 
 #: (component name, dotted paths of the functions or methods that make it up).
 COMPONENTS: list[tuple[str, tuple[str, ...]]] = [
-    ("world build (once)", ("reasonnav.sim.world.SimWorld.__init__",)),
+    # Reading and checking the plan file, building the world and the robot (mapper, people, lifts).
+    ("world build (once)", ("reasonnav.sim.floorplan.load_floorplan", "reasonnav.sim.robot.SimRobot.__init__",
+                            "reasonnav.sim.world.SimWorld.__init__")),
     ("camera render", ("reasonnav.sim.world.SimWorld.render",)),
     ("lidar ray casting", ("reasonnav.sim.robot.SimRobot._lidar",)),
     ("detector", ("reasonnav.perception.sim_detector.SimDetector.detect",

@@ -73,18 +73,23 @@ def test_the_world_build_is_charged_to_its_own_component() -> None:
 
     import reasonnav.sim
     from reasonnav.sim.floorplan import load_floorplan
+    from reasonnav.sim.robot import SimRobot
     from reasonnav.sim.world import SimWorld
-    from reasonnav.simbench import CpuAccountant
+    from reasonnav.simbench import COMPONENTS, CpuAccountant
 
+    build = dict(COMPONENTS)["world build (once)"]
+    assert "reasonnav.sim.floorplan.load_floorplan" in build  # reading and checking the plan is a one-time cost
     acct = CpuAccountant()
-    orig = SimWorld.__init__
+    orig_world, orig_robot = SimWorld.__init__, SimRobot.__init__
     try:
-        acct.install([("world build (once)", ("reasonnav.sim.world.SimWorld.__init__",))])
-        world = SimWorld(load_floorplan(Path(reasonnav.sim.__file__).parent / "worlds" / "small.yaml"))
-        world.close()
+        acct.install([("world build (once)", ("reasonnav.sim.robot.SimRobot.__init__",
+                                              "reasonnav.sim.world.SimWorld.__init__"))])
+        robot = SimRobot(load_floorplan(Path(reasonnav.sim.__file__).parent / "worlds" / "small.yaml"))
+        robot.close()
     finally:
-        SimWorld.__init__ = orig
-    assert acct.calls["world build (once)"] == 1 and acct.seconds["world build (once)"] > 0
+        SimWorld.__init__, SimRobot.__init__ = orig_world, orig_robot
+    # The world's build nests inside the robot's: both charged once, to the same component.
+    assert acct.calls["world build (once)"] == 2 and acct.seconds["world build (once)"] > 0
 
 
 def test_a_case_process_that_dies_without_a_result_is_reported_at_once() -> None:
