@@ -224,8 +224,12 @@ def wall_faces(free: Sequence[Rect], bounds: Rect) -> list[Face]:
     return faces
 
 
-def _faces_obj(faces: Sequence[Face], z0: float, z1: float, boxes: Sequence[Box]) -> str:
-    """A Wavefront OBJ of vertical wall faces (z0..z1, front side only) plus whole boxes."""
+def _faces_obj(faces: Sequence[Face], z0: float, z1: float, boxes: Sequence[Box],
+               origin: tuple[float, float] = (0.0, 0.0)) -> str:
+    """A Wavefront OBJ of vertical wall faces (z0..z1, front side only) plus whole boxes.
+
+    Vertices are written relative to ``origin`` (x, y), where the body that shows them is placed.
+    """
     lines = ["# reasonnav walls"]
     normals = [(1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)]
     lines += [f"vn {a} {b} {c}" for a, b, c in normals]
@@ -250,13 +254,42 @@ def _faces_obj(faces: Sequence[Face], z0: float, z1: float, boxes: Sequence[Box]
             (6, [(x0, y1, bz0), (x1, y1, bz0), (x1, y0, bz0), (x0, y0, bz0)]),
         ]
     nv = 0
+    ox, oy = origin
     for n, quad in quads:
-        lines += [f"v {x:.5f} {y:.5f} {z:.5f}" for x, y, z in quad]
+        lines += [f"v {x - ox:.5f} {y - oy:.5f} {z:.5f}" for x, y, z in quad]
         a, b, c, d = nv + 1, nv + 2, nv + 3, nv + 4
         lines.append(f"f {a}/1/{n} {b}/2/{n} {c}/3/{n}")
         lines.append(f"f {a}/1/{n} {c}/3/{n} {d}/4/{n}")
         nv += 4
     return "\n".join(lines) + "\n"
+
+
+def wall_tiles(faces: Sequence[Face], boxes: Sequence[Box], bounds: Rect,
+               tile: float) -> list[tuple[tuple[float, float], list[Face], list[Box]]]:
+    """Wall faces and header boxes grouped into square tiles of side ``tile`` metres.
+
+    Faces are cut where they cross a tile border (a corridor's wall runs through many tiles); a box
+    goes to the tile holding its centre. Returns (tile centre, faces, boxes) for each tile that holds
+    any, so each can be its own body that the render mirror draws only when it is near the camera.
+    """
+    x0, y0 = bounds[0], bounds[1]
+    cells: dict[tuple[int, int], tuple[list[Face], list[Box]]] = {}
+
+    def cell(x: float, y: float) -> tuple[list[Face], list[Box]]:
+        key = (int(math.floor((x - x0) / tile)), int(math.floor((y - y0) / tile)))
+        return cells.setdefault(key, ([], []))
+
+    for axis, c, lo, hi, sign in faces:
+        start = x0 if axis == "y" else y0  # the coordinate that runs along the face
+        k0 = int(math.floor((lo - start) / tile))
+        k1 = int(math.floor((hi - start) / tile))
+        cuts = [lo] + [start + k * tile for k in range(k0 + 1, k1 + 1) if lo < start + k * tile < hi] + [hi]
+        for a, b in zip(cuts[:-1], cuts[1:], strict=True):
+            mid = (a + b) / 2.0
+            (cell(mid, c) if axis == "y" else cell(c, mid))[0].append((axis, c, a, b, sign))
+    for box in boxes:
+        cell((box[0] + box[3]) / 2.0, (box[1] + box[4]) / 2.0)[1].append(box)
+    return [((x0 + (i + 0.5) * tile, y0 + (j + 0.5) * tile), fs, bs) for (i, j), (fs, bs) in sorted(cells.items())]
 
 
 def _horizontal_obj(rects: Sequence[Rect], z: float, up: bool) -> str:
@@ -390,6 +423,11 @@ class _FloorBodies:
     bodies: list[int] = field(default_factory=list)
 
 
+#: Above this many wall triangles on a floor its walls are drawn as tiles of ``WALL_TILE`` metres (the
+#: hospital's 1,094 stay one mesh, so its frames and segmentation ids are as before).
+WALL_TILE_TRIANGLES = 4000
+WALL_TILE = 16.0
+
 #: Bodies from which the render mirror pays (TinyRenderer costs about 12 us per body held, in view or
 #: not: 11 ms against 25 ms per 160x120 frame of an 800-room building; nothing measurable in the
 #: 114-body hospital).
@@ -475,9 +513,16 @@ class SimWorld:
         #: plane body -> its shaded RGB, learnt from one probe render (see :meth:`_plane_colour`).
         self._plane_rgb: dict[int, np.ndarray] = {}
         self._plane_src: dict[int, tuple[str, list[float]]] = {}
+        #: wall tile body -> its floor's walls body (see ``WALL_TILE_TRIANGLES``); frames show one id.
+        self._wall_tiles: dict[int, int] = {}
+        self._seg_lut: np.ndarray | None = None
         p.setGravity(0, 0, 0, physicsClientId=self.client)
         for floor in plan.floors:
             self._build_floor(floor.level)
+        if self._wall_tiles:  # segmentation: every tile of a floor's walls shows as its walls body
+            self._seg_lut = np.arange(max(self._wall_tiles) + 1, dtype=np.int32)
+            for tile, walls in self._wall_tiles.items():
+                self._seg_lut[tile] = walls
 
     # -- public ---------------------------------------------------------------------------
     @property
@@ -614,6 +659,11 @@ class SimWorld:
         seg[background] = -1
         if self.mirror is not None:
             seg = self.mirror.segmentation_to_world(seg)
+        if self._seg_lut is not None:
+            # Wall tiles meet edge to edge, and which one a pixel on a shared edge shows depends on
+            # the order the client holds them in (the mirror's differs): both are the same wall.
+            tiles = (seg >= 0) & (seg < len(self._seg_lut))
+            seg[tiles] = self._seg_lut[seg[tiles]]
         if planes:
             self._draw_planes(planes, world_T_cam, hfov, near, far, rgb, zb, seg)
         depth = np.float32(far - near) * zb
@@ -885,12 +935,27 @@ class SimWorld:
             boxes.append((g[0], g[1], z + DOOR_HEIGHT, g[2], g[3], z + wh))
         obj = self._dir / f"walls_{level}.obj"
         obj.write_text(_faces_obj(faces, z, z + wh, boxes))
-        vis = self.visual_shape(p.GEOM_MESH, fileName=str(obj), rgbaColor=list(WALL_RGBA),
-                                  physicsClientId=self.client)
         col = p.createCollisionShape(p.GEOM_MESH, fileName=str(obj), flags=p.GEOM_FORCE_CONCAVE_TRIMESH,
                                      physicsClientId=self.client)
         self._floors[level] = _FloorBodies(level, z, -1, [])
-        walls = self._body(vis, col, (0.0, 0.0, 0.0), level=level)
+        if 2 * (len(faces) + 5 * len(boxes)) <= WALL_TILE_TRIANGLES:
+            vis = self.visual_shape(p.GEOM_MESH, fileName=str(obj), rgbaColor=list(WALL_RGBA),
+                                      physicsClientId=self.client)
+            walls = self._body(vis, col, (0.0, 0.0, 0.0), level=level)
+        else:
+            # A large floor: one collision mesh for the lidar and collisions, and the walls drawn as tiles
+            # the render mirror keeps only near the camera (the tiny renderer pays for every triangle of
+            # every body it holds: 20,872 wall triangles were 2.9 ms of each 800-room frame).
+            walls = self._body(-1, col, (0.0, 0.0, 0.0), level=level)
+            # Without a visual shape the renderer would draw the collision mesh itself: hide it.
+            p.changeVisualShape(walls, -1, rgbaColor=[1.0, 1.0, 1.0, 0.0], physicsClientId=self.client)
+            for k, (centre, tfaces, tboxes) in enumerate(wall_tiles(faces, boxes, self.bounds, WALL_TILE)):
+                tobj = self._dir / f"walls_{level}_{k}.obj"
+                tobj.write_text(_faces_obj(tfaces, z, z + wh, tboxes, origin=centre))
+                tvis = self.visual_shape(p.GEOM_MESH, fileName=str(tobj), rgbaColor=list(WALL_RGBA),
+                                         physicsClientId=self.client)
+                tile_body = self._body(tvis, -1, (centre[0], centre[1], 0.0), level=level)
+                self._wall_tiles[tile_body] = walls
         self._floors[level].walls = walls
         # Floor and ceiling as single quads (visual only: the base is kinematic and the lidar planar); the
         # ceiling sits under the next floor's walking surface, so storeys never see each other.

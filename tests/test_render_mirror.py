@@ -29,7 +29,19 @@ def _same(a: tuple[np.ndarray, ...], b: tuple[np.ndarray, ...]) -> bool:
     return all(np.array_equal(u, v, equal_nan=True) for u, v in zip(a, b, strict=True))
 
 
-def _walk(plan, n: int, far: float = 40.0) -> tuple[SimWorld, SimWorld, int]:
+def _same_but_ties(a: tuple[np.ndarray, ...], b: tuple[np.ndarray, ...]) -> int:
+    """Pixels where the frames differ; each must be a tie: the same depth, two coincident surfaces.
+
+    In a building whose walls are drawn as tiles, the mirror holds bodies in another order than the
+    world's client, and a pixel exactly on an edge two surfaces share (a door frame against a wall
+    tile) shows whichever the renderer drew last.
+    """
+    assert np.array_equal(a[1], b[1], equal_nan=True)  # depth: every pixel
+    differ = (a[2] != b[2]) | np.any(a[0] != b[0], axis=2)
+    return int(differ.sum())
+
+
+def _walk(plan, n: int, far: float = 40.0, ties: bool = False) -> tuple[SimWorld, SimWorld, int]:
     direct, culled = SimWorld(plan, cull_renders=False), SimWorld(plan, cull_renders=True)
     level = plan.start.floor
     direct.set_active_level(level)
@@ -43,8 +55,12 @@ def _walk(plan, n: int, far: float = 40.0) -> tuple[SimWorld, SimWorld, int]:
         x, y = (x0 + f * (x1 - x0), (y0 + y1) / 2) if along_x else ((x0 + x1) / 2, y0 + f * (y1 - y0))
         yaw = (0.0 if along_x else math.pi / 2) + 0.8 * math.sin(k / 3.0)
         T = _cam(x, y, yaw, z)
-        assert _same(direct.render(T, 160, 120, math.radians(69), far=far),
-                     culled.render(T, 160, 120, math.radians(69), far=far)), f"frame {k} differs"
+        a = direct.render(T, 160, 120, math.radians(69), far=far)
+        b = culled.render(T, 160, 120, math.radians(69), far=far)
+        if ties:
+            assert _same_but_ties(a, b) <= 3, f"frame {k}: more than 3 tied pixels differ"
+        else:
+            assert _same(a, b), f"frame {k} differs"
     return direct, culled, level
 
 
@@ -60,7 +76,7 @@ def test_hospital_frames_are_pixel_identical_along_a_corridor() -> None:
 
 def test_a_large_building_renders_only_nearby_bodies_with_the_same_pixels() -> None:
     plan = generate(seed=1, rooms=200, floors=1)
-    direct, culled, _ = _walk(plan, 16, far=20.0)
+    direct, culled, _ = _walk(plan, 16, far=20.0, ties=True)  # its walls are tiles (WALL_TILE_TRIANGLES)
     try:
         stats = culled.mirror.stats
         assert stats.held < len(culled.mirror.bodies) / 2  # most of the building is left out
