@@ -843,6 +843,21 @@ def _ray_init(address: str | None, workers: int, timeout: float = RAY_CONNECT_TI
     return ray
 
 
+def cpu_summary(records: list[EpisodeRecord], wall: float, workers: int) -> str:
+    """One line: the episodes' summed process CPU and what it comes to on two fully used cores.
+
+    The episodes' own CPU (``getrusage`` of each episode process) is what a quieter machine would
+    also spend; this run's wall time depends on the machine's load and includes episodes kept from
+    an earlier run only as zero.
+    """
+    timed = [r for r in records if r.cpu_time]
+    cpu = sum(r.cpu_time for r in timed)
+    sim = sum(r.duration for r in timed)
+    rate = f", {sim / cpu:.2f} sim s per CPU s" if cpu > 0 else ""
+    return (f"CPU: {cpu:.0f} s over {len(timed)} of {len(records)} episodes{rate}; {cpu / 120.0:.1f} min on 2 cores "
+            f"fully used; this run took {wall / 60.0:.1f} min of wall on {max(1, workers)} worker(s)")
+
+
 def run_suite(
     suite: Suite,
     ablations: Iterable[str],
@@ -1311,6 +1326,7 @@ def main(argv: list[str] | None = None) -> int:
                          f"(check with: reasonnav suite validate {args.suite})")
     ablations = [a.strip() for a in args.ablations.split(",") if a.strip()]
     collected: dict[tuple[str, str], EpisodeRecord] = {}
+    t_start = time.perf_counter()
     try:
         records = run_suite(suite, ablations, args.backend, out, args.workers, args.executor, args.address,
                             args.decision_latency, collected=collected)
@@ -1327,6 +1343,7 @@ def main(argv: list[str] | None = None) -> int:
     print()
     print(markdown_table(failure_table(records), FAILURE_COLUMNS))
     print()
+    print(cpu_summary(records, time.perf_counter() - t_start, args.workers))
     for k, v in paths.items():
         print(f"{k}: {v}")
     return 0

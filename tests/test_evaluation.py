@@ -209,3 +209,14 @@ def test_hospital_tasks_start_on_free_floor() -> None:
                 assert robot._penetration(state) >= -0.01, f"{t.id}: start ({s.x}, {s.y}) collides with the world"
         finally:
             robot.close()
+
+
+def test_cpu_summary_sums_episode_cpu_and_says_what_it_is_on_two_cores() -> None:
+    from reasonnav.evaluation import cpu_summary
+
+    a, b, c = _rec("t1", "full", True, 300.0, 10.0), _rec("t2", "full", False, 900.0, 10.0), _rec("t3", "full", True,
+                                                                                                  100.0, 1.0)
+    a.cpu_time, b.cpu_time = 30.0, 90.0  # c kept from a run that did not time its CPU
+    line = cpu_summary([a, b, c], wall=600.0, workers=2)
+    assert "CPU: 120 s over 2 of 3 episodes, 10.00 sim s per CPU s" in line
+    assert "1.0 min on 2 cores fully used" in line and "10.0 min of wall on 2 worker(s)" in line
