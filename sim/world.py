@@ -472,10 +472,10 @@ class SimWorld:
                 ``CULL_MIN_BODIES`` bodies (below that it saves nothing and costs a second client's
                 memory, about 60 MB in the hospital).
             analytic_planes: draw each floor's floor and ceiling (flat, one colour each) into frames by
-                intersecting every background pixel's ray with their planes, instead of letting the
-                tiny renderer rasterise two quads that span the view (about 30 % of a 160x120 frame's
-                cost); the same pixels up to depth rounding (see :meth:`render`). False rasterises
-                them like any body.
+                intersecting every pixel's ray with their planes, instead of letting the tiny renderer
+                rasterise two quads that span the view (their bodies stay, hidden); the same pixels up
+                to depth rounding (see :meth:`render`). False rasterises them like any body. Fixed
+                when the world is built.
         """
         self.plan = plan
         self._own_client = client is None
@@ -635,20 +635,10 @@ class SimWorld:
             self.mirror.sync(eye)
             target = self.mirror.client
         planes = self._planes_in_place() if self.analytic_planes else []
-        parked = []
-        if planes and target == self.client:  # the mirror never holds them; the world's client does
-            for body, _, _ in planes:
-                parked.append((body, p.getBasePositionAndOrientation(body, physicsClientId=self.client)))
-                p.resetBasePositionAndOrientation(body, (PARK_DX, -PARK_DX, 0.0), (0, 0, 0, 1),
-                                                  physicsClientId=self.client)
-        try:
-            _, _, rgba, zbuf, seg = p.getCameraImage(
-                width, height, view, proj, renderer=p.ER_TINY_RENDERER, shadow=0,
-                lightDirection=list(LIGHT_DIRECTION), lightAmbientCoeff=LIGHT_AMBIENT,
-                lightDiffuseCoeff=LIGHT_DIFFUSE, lightSpecularCoeff=0.0, physicsClientId=target)
-        finally:
-            for body, (pos, orn) in parked:
-                p.resetBasePositionAndOrientation(body, pos, orn, physicsClientId=self.client)
+        _, _, rgba, zbuf, seg = p.getCameraImage(
+            width, height, view, proj, renderer=p.ER_TINY_RENDERER, shadow=0,
+            lightDirection=list(LIGHT_DIRECTION), lightAmbientCoeff=LIGHT_AMBIENT,
+            lightDiffuseCoeff=LIGHT_DIFFUSE, lightSpecularCoeff=0.0, physicsClientId=target)
         rgb = np.reshape(np.asarray(rgba, dtype=np.uint8), (height, width, 4))[:, :, :3].copy()
         zb = np.array(np.reshape(np.asarray(zbuf, dtype=np.float32), (height, width)))  # own, writable
         # Body ids in the low 24 bits (link bits above; -1 background), in int32 and in place: a
@@ -967,6 +957,8 @@ class SimWorld:
             vis = self.visual_shape(p.GEOM_MESH, fileName=str(path), rgbaColor=list(rgba),
                                       physicsClientId=self.client)
             body = self._body(vis, -1, (0.0, 0.0, 0.0), level=level, mirrored=not self.analytic_planes)
+            if self.analytic_planes:  # drawn by render, not rasterised: hidden (the renderer skips alpha 0)
+                p.changeVisualShape(body, -1, rgbaColor=[*rgba[:3], 0.0], physicsClientId=self.client)
             self._planes.setdefault(level, []).append((body, zz, self.bounds))
             self._plane_src[body] = (str(path), list(rgba))
         for room in floor.rooms:

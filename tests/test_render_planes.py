@@ -36,16 +36,13 @@ def _poses(plan, level: int, z: float, n: int, seed: int) -> list[np.ndarray]:
 
 
 def _compare(world: SimWorld, poses: list[np.ndarray], size: tuple[int, int],
-             reference: SimWorld | None = None) -> tuple[int, float]:
-    """Frames with the planes rasterised (by ``reference``, or ``world`` with them switched off) and
-    drawn analytically: (floor/ceiling pixels, worst relative depth difference)."""
+             reference: SimWorld) -> tuple[int, float]:
+    """Frames with the planes rasterised (by ``reference``, built with ``analytic_planes=False``) and
+    drawn analytically by ``world``: (floor/ceiling pixels, worst relative depth difference)."""
     plane_px, worst = 0, 0.0
     bodies = {q[0] for qs in world._planes.values() for q in qs}
     for T in poses:
-        if reference is None:
-            world.analytic_planes = False
-        rgb_a, depth_a, seg_a = (reference or world).render(T, *size, HFOV)
-        world.analytic_planes = True
+        rgb_a, depth_a, seg_a = reference.render(T, *size, HFOV)
         rgb_b, depth_b, seg_b = world.render(T, *size, HFOV)
         assert np.array_equal(seg_a, seg_b) and np.array_equal(rgb_a, rgb_b)
         assert np.array_equal(np.isfinite(depth_a), np.isfinite(depth_b))
@@ -57,15 +54,16 @@ def _compare(world: SimWorld, poses: list[np.ndarray], size: tuple[int, int],
 
 def test_hospital_frames_match_the_rasterised_planes() -> None:
     plan = load_floorplan(HOSPITAL)
-    world = SimWorld(plan)
+    world, reference = SimWorld(plan), SimWorld(plan, analytic_planes=False)
     try:
         level = plan.start.floor
         world.set_active_level(level)
+        reference.set_active_level(level)
         z = world.floor_z(level) + 1.45
-        px, worst = _compare(world, _poses(plan, level, z, 30, 0), (160, 120))
+        px, worst = _compare(world, _poses(plan, level, z, 30, 0), (160, 120), reference)
         assert px > 30 * 160 * 120 * 0.2  # the floor and ceiling fill a good part of every frame
         assert worst < 1e-4  # z-buffer rounding only
-        px, worst = _compare(world, _poses(plan, level, z, 2, 1), (960, 720))
+        px, worst = _compare(world, _poses(plan, level, z, 2, 1), (960, 720), reference)
         assert px > 0 and worst < 1e-4
         # A rolled camera (not the robot's, but any caller's) takes the per-pixel path.
         rolled = []
@@ -74,10 +72,11 @@ def test_hospital_frames_match_the_rasterised_planes() -> None:
             R = T.copy()
             R[:3, 0], R[:3, 1] = c * T[:3, 0] + s * T[:3, 1], -s * T[:3, 0] + c * T[:3, 1]
             rolled.append(R)
-        px, worst = _compare(world, rolled, (160, 120))
+        px, worst = _compare(world, rolled, (160, 120), reference)
         assert px > 0 and worst < 1e-4
     finally:
         world.close()
+        reference.close()
 
 
 def test_multi_floor_building_with_every_floor_in_place_and_the_render_mirror() -> None:
