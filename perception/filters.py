@@ -10,6 +10,7 @@ camera. The approach pose stands a category-specific distance in front of the ob
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 from typing import Literal
@@ -243,6 +244,19 @@ def metric_size(
     return (float(np.linalg.norm(c[1] - c[0])), float(np.linalg.norm(c[2] - c[0])))
 
 
+@functools.lru_cache(maxsize=4096)
+def _hypotheses(n_pts: int, iters: int, seed: int) -> np.ndarray:
+    """RANSAC's ``iters`` seeded 3-point samples of ``n_pts`` points (iters x 3, read-only).
+
+    They depend only on these three numbers, and drawing them (60 ``Generator.choice`` calls) cost
+    more than scoring them, so they are drawn once per point count.
+    """
+    rng = np.random.default_rng(seed)
+    tri = np.array([rng.choice(n_pts, 3, replace=False) for _ in range(iters)])
+    tri.flags.writeable = False
+    return tri
+
+
 def ransac_plane(
     points: np.ndarray, tol: float = 0.03, iters: int = 60, seed: int = 0
 ) -> tuple[np.ndarray, np.ndarray] | None:
@@ -260,9 +274,8 @@ def ransac_plane(
     n_pts = len(points)
     if n_pts < 10:
         return None
-    rng = np.random.default_rng(seed)
     # The same seeded hypotheses as one-at-a-time RANSAC, scored all at once: (points x hypotheses).
-    tri = np.array([rng.choice(n_pts, 3, replace=False) for _ in range(iters)])
+    tri = _hypotheses(n_pts, iters, seed)
     a, b, c = points[tri[:, 0]], points[tri[:, 1]], points[tri[:, 2]]
     normals = np.cross(b - a, c - a)
     norms = np.linalg.norm(normals, axis=1)

@@ -493,8 +493,9 @@ def run_episode(cfg: EpisodeConfig, on_progress: Callable[[str], None] | None = 
     from reasonnav.sim.directory import StaffDirectory
     from reasonnav.sim.floorplan import load_floorplan
     from reasonnav.sim.robot import SimConfig, SimRobot
+    from reasonnav.threads import limit_blas_threads
 
-    tune_malloc()  # before the world and the OCR models: keeps freed large buffers off the heap
+    malloc = tune_malloc()  # before the world and the OCR models: keeps freed large buffers off the heap
     goal, goal_room = parse_goal(cfg.goal)
     plan = load_floorplan(cfg.world)
     start = _start_of(cfg, plan)
@@ -541,6 +542,8 @@ def run_episode(cfg: EpisodeConfig, on_progress: Callable[[str], None] | None = 
     from reasonnav.realism import tune_tracker
 
     tune_tracker(agent.stream.tracker.config, cfg.realism, sim_robot.config.camera_rate)  # paper: 1.3 s window
+    # Every library is loaded by now: one BLAS thread (idle OpenBLAS workers spin; reasonnav.threads).
+    log.write("process", malloc=malloc, blas=limit_blas_threads())
     bb, bank, trajectory = agent.blackboard, agent.bank, agent.trajectory
     t0 = robot.clock()
     state = {"next_pose": t0, "next_progress": t0}

@@ -2,8 +2,8 @@
 
 Record kinds written by the tree and the episode runner: ``episode_start``, ``decision`` (prompt,
 snapshot JSON, map image path, answer, reasoning), ``backend_call``, ``recovery``, ``skill`` (outcome),
-``pose`` (~1 Hz), ``dialogue``, ``attach``, ``leaf_failure``, ``error``, ``floor_change``,
-``episode_end``. Each record carries ``t`` (robot clock, seconds) and ``kind``.
+``pose`` (~1 Hz), ``dialogue``, ``attach``, ``leaf_failure``, ``error``, ``floor_change``, ``process``
+(malloc and BLAS thread settings), ``episode_end``. Each record carries ``t`` (robot clock, seconds) and ``kind``.
 """
 
 from __future__ import annotations

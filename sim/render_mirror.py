@@ -28,6 +28,8 @@ from typing import Any
 import numpy as np
 import pybullet as p
 
+from reasonnav.sim.view_cull import ViewCuller
+
 #: Metres beyond the far plane within which a body is added (hysteresis: removed beyond 3x this).
 MARGIN = 4.0
 
@@ -132,6 +134,9 @@ class RenderMirror:
         self._held = np.zeros(64, dtype=bool)
         self._tracked: list[int] = []
         self.stats = MirrorStats()
+        #: Hide the held bodies outside the camera's view too (:class:`ViewCuller`, made on connecting).
+        self.view_cull = False
+        self.culler: ViewCuller | None = None
 
     # -- what the world tells it ---------------------------------------------------------------
     def shape(self, shape_id: int, recipe: ShapeRecipe) -> None:
@@ -177,6 +182,8 @@ class RenderMirror:
         self._pos[self._index[body]] = b.pos
         if b.mirror is not None:
             p.resetBasePositionAndOrientation(b.mirror, b.pos, b.orn, physicsClientId=self.client)
+            if self.culler is not None:
+                self.culler.moved(b.mirror, b.pos)
 
     # -- rendering -------------------------------------------------------------------------
     def sync(self, eye: np.ndarray) -> None:
@@ -185,6 +192,8 @@ class RenderMirror:
             self.client = p.connect(p.DIRECT)
             if self.client < 0:
                 raise RuntimeError("cannot connect a pybullet client for rendering")
+            if self.view_cull:
+                self.culler = ViewCuller(self.client)
         for wid in self._tracked:
             b = self.bodies[wid]
             pos, orn = p.getBasePositionAndOrientation(wid, physicsClientId=self.source)
@@ -202,6 +211,8 @@ class RenderMirror:
         for i in np.flatnonzero(drop & held):
             b = self.bodies[self._ids[i]]
             p.removeBody(b.mirror, physicsClientId=self.client)
+            if self.culler is not None:
+                self.culler.forget(b.mirror)
             self._lut[b.mirror] = -1
             b.mirror = None
             held[i] = False
@@ -224,6 +235,7 @@ class RenderMirror:
             except p.error:
                 pass
             self.client = -1
+            self.culler = None
 
     # -- internals -------------------------------------------------------------------------
     def _mirror_shape(self, shape: int) -> int:
@@ -253,6 +265,8 @@ class RenderMirror:
             self._lut = grown
         self._lut[rb] = wid
         b.mirror = rb
+        if self.culler is not None and not b.tracked:
+            self.culler.register(rb, b.pos, b.radius)
         self.stats.added += 1
 
 

@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import operator
 import re
 from dataclasses import dataclass, field
 from typing import Any
@@ -214,6 +215,8 @@ class _Dialogue:
     extra: dict = field(default_factory=dict)
 
 
+#: Fields of a ``rayTestBatch`` hit: body unique id and hit fraction.
+_FIRST, _THIRD = operator.itemgetter(0), operator.itemgetter(2)
 _FLOOR_RE = re.compile(r"\b(?:floor|level|press|button|storey|story)\s*(?:number\s*)?(-?\d+)\b", re.IGNORECASE)
 _ORDINAL_RE = re.compile(r"\b(\d+)(?:st|nd|rd|th)\s+floor\b", re.IGNORECASE)
 
@@ -763,8 +766,8 @@ class SimRobot:
             self.render_stats["scans_reused"] += 1
         else:
             hits = p.rayTestBatch(starts, ends, physicsClientId=self.client)
-            body = np.fromiter((h[0] for h in hits), dtype=np.int64, count=len(hits))
-            frac = np.fromiter((h[2] for h in hits), dtype=np.float64, count=len(hits))
+            body = np.fromiter(map(_FIRST, hits), dtype=np.int64, count=len(hits))  # C loops, no generator
+            frac = np.fromiter(map(_THIRD, hits), dtype=np.float64, count=len(hits))
             self._last_cast = (key, body, frac)
             self.render_stats["scans_cast"] += 1
         hit = (body >= 0) & (body != self.body)

@@ -50,6 +50,7 @@ from reasonnav.sim.elevator import PANEL_HEIGHT, PANEL_OFFSET
 from reasonnav.sim.floorplan import Elevator, FloorPlan, Npc, Poster, Rect, Room, Sign
 from reasonnav.sim.layout import door_gap, door_outside, plan_bounds
 from reasonnav.sim.render_mirror import RenderMirror, ShapeRecipe, recipe_radius
+from reasonnav.sim.view_cull import ViewCuller
 
 DOOR_HEIGHT = 2.1
 """Metres: top of every doorway (rooms and elevators); wall above it."""
@@ -456,7 +457,7 @@ class SimWorld:
 
     def __init__(self, plan: FloorPlan, client: int | None = None, gui: bool = False,
                  people: Any | None = None, elevators: Any | None = None, cull_renders: bool | None = None,
-                 analytic_planes: bool = True) -> None:
+                 analytic_planes: bool = True, view_cull: bool = True) -> None:
         """Build the building.
 
         Args:
@@ -476,6 +477,10 @@ class SimWorld:
                 rasterise two quads that span the view (their bodies stay, hidden); the same pixels up
                 to depth rounding (see :meth:`render`). False rasterises them like any body. Fixed
                 when the world is built.
+            view_cull: before each frame, hide (alpha 0) the bodies whose bounding sphere lies outside
+                the camera's frustum, in whichever client renders
+                (:class:`reasonnav.sim.view_cull.ViewCuller`: the same pixels, fewer triangles for
+                the tiny renderer); False draws every body.
         """
         self.plan = plan
         self._own_client = client is None
@@ -516,6 +521,12 @@ class SimWorld:
         #: wall tile body -> its floor's walls body (see ``WALL_TILE_TRIANGLES``); frames show one id.
         self._wall_tiles: dict[int, int] = {}
         self._seg_lut: np.ndarray | None = None
+        #: visual shape id -> bounding radius about its body's origin (the view culler's spheres).
+        self._shape_radius: dict[int, float] = {}
+        #: Hides the world client's bodies outside the camera's view (None: off or not built yet).
+        self.culler: ViewCuller | None = ViewCuller(self.client) if view_cull and not gui else None
+        if self.mirror is not None:
+            self.mirror.view_cull = self.culler is not None
         p.setGravity(0, 0, 0, physicsClientId=self.client)
         for floor in plan.floors:
             self._build_floor(floor.level)
@@ -634,6 +645,10 @@ class SimWorld:
             self.mirror.far = far
             self.mirror.sync(eye)
             target = self.mirror.client
+            if self.mirror.culler is not None:
+                self.mirror.culler.apply(world_T_cam, hfov, math.radians(vfov), near, far)
+        elif self.culler is not None:
+            self.culler.apply(world_T_cam, hfov, math.radians(vfov), near, far)
         planes = self._planes_in_place() if self.analytic_planes else []
         _, _, rgba, zbuf, seg = p.getCameraImage(
             width, height, view, proj, renderer=p.ER_TINY_RENDERER, shadow=0,
@@ -795,6 +810,8 @@ class SimWorld:
                                  physicsClientId=self.client)
         if self.mirror is not None and visual >= 0 and mirrored:
             self.mirror.body(body, visual)
+        if self.culler is not None and visual >= 0 and mirrored:
+            self.culler.register(body, tuple(pos), self._shape_radius.get(visual, math.inf))
         if label is not None:
             self.labels[body] = label
         if element is not None:
@@ -813,17 +830,21 @@ class SimWorld:
         """``pybullet.createVisualShape`` in the world's client, remembered for the render mirror."""
         kwargs.pop("physicsClientId", None)
         sid = p.createVisualShape(shape_type, physicsClientId=self.client, **kwargs)
-        if self.mirror is not None and sid >= 0:
+        if sid >= 0 and (self.mirror is not None or self.culler is not None):
             kw = dict(kwargs, shapeType=shape_type)
-            self.mirror.shape(sid, ShapeRecipe(False, kw, recipe_radius(False, kw)))
+            self._shape_radius[sid] = recipe_radius(False, kw)
+            if self.mirror is not None:
+                self.mirror.shape(sid, ShapeRecipe(False, kw, self._shape_radius[sid]))
         return sid
 
     def visual_shape_array(self, **kwargs: Any) -> int:
         """``pybullet.createVisualShapeArray`` in the world's client, remembered for the render mirror."""
         kwargs.pop("physicsClientId", None)
         sid = p.createVisualShapeArray(physicsClientId=self.client, **kwargs)
-        if self.mirror is not None and sid >= 0:
-            self.mirror.shape(sid, ShapeRecipe(True, kwargs, recipe_radius(True, kwargs)))
+        if sid >= 0 and (self.mirror is not None or self.culler is not None):
+            self._shape_radius[sid] = recipe_radius(True, kwargs)
+            if self.mirror is not None:
+                self.mirror.shape(sid, ShapeRecipe(True, kwargs, self._shape_radius[sid]))
         return sid
 
     def track_body(self, body: int, visual: int) -> None:
@@ -848,6 +869,8 @@ class SimWorld:
         p.resetBasePositionAndOrientation(body, (pos[0] + dx, pos[1], pos[2]), orn, physicsClientId=self.client)
         if self.mirror is not None:
             self.mirror.moved(body, (pos[0] + dx, pos[1], pos[2]), tuple(orn))
+        if self.culler is not None:
+            self.culler.moved(body, (pos[0] + dx, pos[1], pos[2]))
 
     def set_active_level(self, level: int | None) -> None:
         """Render only floor ``level`` (others are parked far away); None puts every floor in place.
