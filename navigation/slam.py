@@ -23,6 +23,9 @@ robot's own noisy odometry and lidar scans only (never the simulator's truth):
   than ``rebuild_shift`` metres the occupancy map is rebuilt from every keyframe's scan at its
   corrected pose (:meth:`OccupancyMapper.integrate` with a pose), and listeners are told the new
   keyframe poses (the landmark memory bank re-places landmarks anchored to keyframes).
+- **Standing still**: a scan taken with no odometry change since the last (the robot reads a
+  plate, talks or waits) keeps the last estimate without matching (``SlamStats.still_scans``): no
+  odometry noise accrued, and it sees what the last scan saw.
 
 A floor change starts a new map and graph (:meth:`Slam2D.reset`); the pose estimate carries on.
 """
@@ -39,6 +42,9 @@ from scipy.spatial import cKDTree
 
 from reasonnav.navigation.mapping import OccupancyMapper
 from reasonnav.types import LaserScan, Pose2D, wrap_angle
+
+#: Odometry change (metres, metres, radians) below which the robot has not moved since the last scan.
+STILL = 1e-9
 
 
 class SlamError(ValueError):
@@ -420,6 +426,8 @@ class SlamStats:
     degenerate_loops: int = 0
     gated_loops: int = 0
     resets: int = 0
+    # Scans taken without any odometry change since the last (the estimate is kept, nothing matched).
+    still_scans: int = 0
     # SLAM's own CPU seconds; integrating scans into the map (paid without SLAM too) is cpu_integrate_s.
     cpu_s: float = 0.0
     cpu_match_s: float = 0.0
@@ -528,6 +536,21 @@ class Slam2D:
         else:
             inc = between(self._last_odom, o)
             pred = compose(self._pose, inc)
+        if self.keyframes and self._pose is not None and not np.any(np.abs(inc) > STILL):
+            # The robot has not moved since the last scan (it reads, talks, waits): no odometry
+            # noise has accrued, and this scan sees what the last one saw, so the last estimate
+            # stands; no keyframe is due, as none was at this pose.
+            self.stats.still_scans += 1
+            self._last_odom = o
+            t1 = time.process_time()
+            self.stats.cpu_match_s += t1 - t0
+            p2 = Pose2D(float(self._pose[0]), float(self._pose[1]), float(self._pose[2]))
+            self.mapper.integrate(scan, p2)  # raw odometry mapping pays this too
+            t3 = time.process_time()
+            self.stats.cpu_integrate_s += t3 - t1
+            self.stats.scans += 1
+            self.stats.cpu_s += t1 - t0
+            return p2
         # The odometry increment's covariance (its stated model), into the map frame as a prior.
         cov = cfg.odometry_cov(inc)
         R = _rot3(self._pose[2] if self._pose is not None else o[2])

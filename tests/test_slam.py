@@ -261,3 +261,25 @@ def test_a_loop_match_the_pose_graph_cannot_explain_is_gated(tmp_path: Path) -> 
         assert not slam._consistent(j, kf, slid, cov)
     finally:
         robot.close()
+
+
+def test_scans_taken_standing_still_keep_the_estimate_without_matching(tmp_path: Path) -> None:
+    robot = SimRobot(ring_plan(tmp_path), SimConfig(slam=True, **DRIFTY), seed=4)
+    try:
+        drive_to(robot, (8.0, 1.2))
+        slam = robot.slam
+        robot.drive(0.0, 0.0, 0.0)
+        for _ in range(int(0.5 / robot.config.step)):  # come to a stop
+            robot.spin_once(robot.config.step)
+        moved_scans, still0 = slam.stats.scans, slam.stats.still_scans
+        before = slam.pose
+        for _ in range(int(3.0 / robot.config.step)):  # 3 s standing: about 30 scans
+            robot.spin_once(robot.config.step)
+        still = slam.stats.still_scans - still0
+        assert still >= 0.8 * (slam.stats.scans - moved_scans) and still >= 20
+        assert slam.pose == before  # nothing matched, nothing moved
+        drive_to(robot, (12.0, 1.2))  # moving again: scans are matched again
+        assert slam.stats.still_scans - still0 == still
+        assert error(robot.pose(), robot.truth_pose()) < 0.15
+    finally:
+        robot.close()
