@@ -92,7 +92,9 @@ class RecordConfig:
         camera_hz: JPEG frames per second (the stream's own rate is the ceiling: 5 Hz in the sim).
         scan_hz: lidar scans per second (10 Hz in the sim).
         odom_hz: /odom, /tf and /ground_truth/pose per second.
-        map_hz: /map per second (slam_toolbox publishes at about 1 Hz).
+        map_hz: /map per second (slam_toolbox's shipped configs publish it every 5 s,
+            ``map_update_interval: 5.0``); the last map is written when the recorder closes. At
+            1 Hz the hospital map was 85 % of a bag's bytes and most of its compression CPU.
         landmarks_hz: /landmarks and /plan per second.
         tree_hz: /tree snapshots per second at most (ticks where a node's status changed, and every 5 s).
         jpeg_quality: OpenCV JPEG quality, 0-100.
@@ -101,7 +103,7 @@ class RecordConfig:
     camera_hz: float = 5.0
     scan_hz: float = 10.0
     odom_hz: float = 10.0
-    map_hz: float = 1.0
+    map_hz: float = 0.2
     landmarks_hz: float = 1.0
     tree_hz: float = 10.0
     jpeg_quality: int = 80
@@ -606,6 +608,12 @@ class Recorder:
         if self._closed:
             return
         c0 = time.thread_time()
+        try:
+            now = float(self.robot.clock())
+        except Exception:  # noqa: BLE001 - a robot that cannot tell the time: no final map
+            now = None
+        if now is not None:
+            self._guarded("/map", lambda: self._map(now))  # the map as the episode ended
         if self.log is not None:
             self._guarded("/episode/log", self._log_records)
         self._closed = True

@@ -58,11 +58,11 @@ def test_bag_has_every_topic_with_the_log_counts(recorded: tuple[Path, object, t
     assert counts["/decision_map"] == kinds["decision"]
     assert counts["/speech"] == kinds["dialogue"] >= 1
     assert counts["/episode/log"] == len(log) - kinds["recording"]  # the summary is written after the bag closed
-    # Rates: camera at its 5 Hz stream rate, lidar at 10 Hz, the map at <= 1 Hz, odom at 10 Hz.
+    # Rates: camera at its 5 Hz stream rate, lidar at 10 Hz, the map at 0.2 Hz, odom at 10 Hz.
     assert 4.5 * SHORT <= counts["/camera/image_raw/compressed"] <= 5 * SHORT + 2
     assert counts["/camera/camera_info"] == counts["/camera/image_raw/compressed"]
     assert 9 * SHORT <= counts["/scan"] <= 10 * SHORT + 2
-    assert 2 <= counts["/map"] <= SHORT + 2
+    assert 2 <= counts["/map"] <= SHORT / 5 + 2  # every 5 s, as slam_toolbox, plus the last map
     assert counts["/odom"] == counts["/ground_truth/pose"] >= 9 * SHORT
     transforms = Counter(t.child_frame_id for m in msgs["/tf"] for t in m.transforms)
     assert transforms == {"base_link": counts["/odom"], "camera_optical": counts["/camera/image_raw/compressed"]}
