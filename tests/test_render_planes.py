@@ -10,29 +10,11 @@ import numpy as np
 import reasonnav.sim
 from reasonnav.sim.floorplan import load_floorplan
 from reasonnav.sim.generator import generate
-from reasonnav.sim.world import SimWorld, free_rects
+from reasonnav.sim.world import SimWorld
+from reasonnav.tests.cameras import free_space_cameras
 
 HOSPITAL = Path(reasonnav.sim.__file__).parent / "worlds" / "hospital.yaml"
 HFOV = math.radians(69.0)
-
-
-def _cam(x: float, y: float, yaw: float, tilt: float, z: float) -> np.ndarray:
-    fwd = np.array([math.cos(yaw) * math.cos(tilt), math.sin(yaw) * math.cos(tilt), math.sin(tilt)])
-    right = np.array([math.sin(yaw), -math.cos(yaw), 0.0])
-    T = np.eye(4)
-    T[:3, 0], T[:3, 1], T[:3, 2], T[:3, 3] = right, np.cross(fwd, right), fwd, [x, y, z]
-    return T
-
-
-def _poses(plan, level: int, z: float, n: int, seed: int) -> list[np.ndarray]:
-    rng = np.random.default_rng(seed)
-    rects = [r for r in free_rects(plan, level) if r[2] - r[0] > 1.0 and r[3] - r[1] > 1.0]
-    out = []
-    for _ in range(n):
-        x0, y0, x1, y1 = rects[int(rng.integers(len(rects)))]
-        out.append(_cam(rng.uniform(x0 + 0.4, x1 - 0.4), rng.uniform(y0 + 0.4, y1 - 0.4),
-                        rng.uniform(-math.pi, math.pi), rng.uniform(-0.6, 0.6), z))
-    return out
 
 
 def _compare(world: SimWorld, poses: list[np.ndarray], size: tuple[int, int],
@@ -60,14 +42,14 @@ def test_hospital_frames_match_the_rasterised_planes() -> None:
         world.set_active_level(level)
         reference.set_active_level(level)
         z = world.floor_z(level) + 1.45
-        px, worst = _compare(world, _poses(plan, level, z, 30, 0), (160, 120), reference)
+        px, worst = _compare(world, free_space_cameras(plan, level, z, 30, 0), (160, 120), reference)
         assert px > 30 * 160 * 120 * 0.2  # the floor and ceiling fill a good part of every frame
         assert worst < 1e-4  # z-buffer rounding only
-        px, worst = _compare(world, _poses(plan, level, z, 2, 1), (960, 720), reference)
+        px, worst = _compare(world, free_space_cameras(plan, level, z, 2, 1), (960, 720), reference)
         assert px > 0 and worst < 1e-4
         # A rolled camera (not the robot's, but any caller's) takes the per-pixel path.
         rolled = []
-        for T in _poses(plan, level, z, 6, 4):
+        for T in free_space_cameras(plan, level, z, 6, 4):
             c, s = math.cos(0.3), math.sin(0.3)
             R = T.copy()
             R[:3, 0], R[:3, 1] = c * T[:3, 0] + s * T[:3, 1], -s * T[:3, 0] + c * T[:3, 1]
@@ -88,7 +70,7 @@ def test_multi_floor_building_with_every_floor_in_place_and_the_render_mirror() 
         for cull in (False, True):
             world = SimWorld(plan, cull_renders=cull)
             try:
-                px, worst = _compare(world, _poses(plan, top, z, 12, 2), (160, 120), reference)
+                px, worst = _compare(world, free_space_cameras(plan, top, z, 12, 2), (160, 120), reference)
                 assert px > 0 and worst < 1e-4
                 if cull:  # the mirror never holds the planes
                     assert world.mirror is not None

@@ -12,30 +12,11 @@ import reasonnav.sim
 from reasonnav.sim.floorplan import load_floorplan
 from reasonnav.sim.generator import generate
 from reasonnav.sim.view_cull import ViewCuller
-from reasonnav.sim.world import SimWorld, free_rects
+from reasonnav.sim.world import SimWorld
+from reasonnav.tests.cameras import camera, free_space_cameras
 
 HOSPITAL = Path(reasonnav.sim.__file__).parent / "worlds" / "hospital.yaml"
 HFOV = math.radians(69.0)
-
-
-def _cam(x: float, y: float, yaw: float, tilt: float, z: float) -> np.ndarray:
-    fwd = np.array([math.cos(yaw) * math.cos(tilt), math.sin(yaw) * math.cos(tilt), math.sin(tilt)])
-    right = np.array([math.sin(yaw), -math.cos(yaw), 0.0])
-    T = np.eye(4)
-    T[:3, 0], T[:3, 1], T[:3, 2], T[:3, 3] = right, np.cross(fwd, right), fwd, [x, y, z]
-    return T
-
-
-def _poses(plan, level: int, z: float, n: int, seed: int) -> list[np.ndarray]:
-    """Random cameras in free space: any heading, tilted up or down (people close by, half in view)."""
-    rng = np.random.default_rng(seed)
-    rects = [r for r in free_rects(plan, level) if r[2] - r[0] > 1.0 and r[3] - r[1] > 1.0]
-    out = []
-    for _ in range(n):
-        x0, y0, x1, y1 = rects[int(rng.integers(len(rects)))]
-        out.append(_cam(rng.uniform(x0 + 0.4, x1 - 0.4), rng.uniform(y0 + 0.4, y1 - 0.4),
-                        rng.uniform(-math.pi, math.pi), rng.uniform(-0.6, 0.6), z))
-    return out
 
 
 def _compare(plan, level: int, poses: list[np.ndarray], size: tuple[int, int], **kw) -> SimWorld:
@@ -56,7 +37,7 @@ def test_hospital_frames_are_identical_with_bodies_out_of_view_hidden() -> None:
     level = plan.start.floor
     levels = sorted(f.level for f in plan.floors)
     z = levels.index(level) * plan.floor_height + 1.3
-    culled = _compare(plan, level, _poses(plan, level, z, 30, seed=3), (160, 120))
+    culled = _compare(plan, level, free_space_cameras(plan, level, z, 30, seed=3), (160, 120))
     try:
         stats = culled.culler.stats
         assert culled.mirror is None and stats.frames == 30
@@ -78,7 +59,7 @@ def test_full_resolution_and_people_walking_into_view() -> None:
     try:
         for w in (every, culled):
             w.set_active_level(level)
-        T = _cam(x - 2.0 * ux, y - 2.0 * uy, yaw, 0.0, z)
+        T = camera(x - 2.0 * ux, y - 2.0 * uy, yaw, 0.0, z)
         seen = []
         for k in range(12):  # the person walks along the corridor from behind the camera to in front of it
             s = -4.0 + 0.5 * k
@@ -98,7 +79,7 @@ def test_the_render_mirror_culls_too() -> None:
     level = plan.start.floor
     corridor = max(plan.floor(level).corridors, key=lambda c: abs(c.rect[2] - c.rect[0]) + abs(c.rect[3] - c.rect[1]))
     x0, y0, x1, y1 = corridor.rect
-    poses = [_cam(x0 + f * (x1 - x0), y0 + f * (y1 - y0), 0.7 * k, 0.0, 1.3)
+    poses = [camera(x0 + f * (x1 - x0), y0 + f * (y1 - y0), 0.7 * k, 0.0, 1.3)
              for k, f in enumerate(np.linspace(0.1, 0.9, 10))]
     culled = _compare(plan, level, poses, (160, 120), cull_renders=True)
     try:
@@ -125,10 +106,10 @@ def test_colours_come_back_shape_by_shape() -> None:
         before = frame()
         culler = ViewCuller(client)
         culler.register(body, (0.0, 0.0, 0.0), 1.2)
-        away = _cam(10.0, 0.0, 0.0, 0.0, 0.0)  # looking away from the body
+        away = camera(10.0, 0.0, 0.0, 0.0, 0.0)  # looking away from the body
         culler.apply(away, HFOV, HFOV, 0.05, 40.0)
         assert culler.stats.hidden == 1 and not np.array_equal(frame(), before)
-        towards = _cam(3.0, 0.4, math.pi, 0.0, 0.0)
+        towards = camera(3.0, 0.4, math.pi, 0.0, 0.0)
         culler.apply(towards, HFOV, HFOV, 0.05, 40.0)
         assert culler.stats.hidden == 0 and np.array_equal(frame(), before)
     finally:
