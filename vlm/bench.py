@@ -708,13 +708,17 @@ class FaultServer:
                                      "finish_reason": "stop"}],
                         "usage": {"prompt_tokens": t_in, "completion_tokens": t_out, "total_tokens": t_in + t_out}}
                 payload = json.dumps(data).encode()
-                try:
-                    self._send(200, payload)
-                except OSError:  # the client gave up: these tokens were never delivered
-                    return
+                # Counted before the answer goes out: a client can read it and return before this
+                # thread runs again, and its count must already hold these tokens.
                 with outer.lock:
                     outer.tokens_in += t_in
                     outer.tokens_out += t_out
+                try:
+                    self._send(200, payload)
+                except OSError:  # the client gave up: these tokens were never delivered
+                    with outer.lock:
+                        outer.tokens_in -= t_in
+                        outer.tokens_out -= t_out
 
         self.httpd = ThreadingHTTPServer(("127.0.0.1", 0), Handler)
         self.httpd.daemon_threads = True
