@@ -528,7 +528,6 @@ class Slam2D:
             The corrected pose (map frame).
         """
         t0 = time.process_time()
-        cfg = self.config
         o = np.array(odom.as_tuple(), dtype=float)
         if self._pose is None:
             inc = np.zeros(3)
@@ -536,21 +535,37 @@ class Slam2D:
         else:
             inc = between(self._last_odom, o)
             pred = compose(self._pose, inc)
-        if self.keyframes and self._pose is not None and not np.any(np.abs(inc) > STILL):
+        still = bool(self.keyframes) and self._pose is not None and not np.any(np.abs(inc) > STILL)
+        if still:
             # The robot has not moved since the last scan (it reads, talks, waits): no odometry
             # noise has accrued, and this scan sees what the last one saw, so the last estimate
             # stands; no keyframe is due, as none was at this pose.
             self.stats.still_scans += 1
-            self._last_odom = o
-            t1 = time.process_time()
-            self.stats.cpu_match_s += t1 - t0
-            p2 = Pose2D(float(self._pose[0]), float(self._pose[1]), float(self._pose[2]))
-            self.mapper.integrate(scan, p2)  # raw odometry mapping pays this too
-            t3 = time.process_time()
-            self.stats.cpu_integrate_s += t3 - t1
-            self.stats.scans += 1
-            self.stats.cpu_s += t1 - t0
-            return p2
+            pose, feats = self._pose, None
+        else:
+            pose, feats = self._match(scan, inc, pred, o)
+        t1 = time.process_time()
+        self.stats.cpu_match_s += t1 - t0
+        self._pose, self._last_odom = pose, o
+        if feats is not None and self._need_keyframe(pose):
+            self._add_keyframe(pose, *feats, scan)
+        p2 = Pose2D(float(pose[0]), float(pose[1]), float(pose[2]))
+        t2 = time.process_time()
+        self.mapper.integrate(scan, p2)  # raw odometry mapping pays this too
+        t3 = time.process_time()
+        self.stats.cpu_integrate_s += t3 - t2
+        self.stats.scans += 1
+        self.stats.cpu_s += (t3 - t0) - (t3 - t2)
+        return p2
+
+    def _match(self, scan: LaserScan, inc: np.ndarray, pred: np.ndarray, o: np.ndarray
+               ) -> tuple[np.ndarray, tuple[tuple[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]]:
+        """The front end: the predicted pose corrected by matching the scan against the local map.
+
+        Returns:
+            (pose, (the scan's features, the strided ones matched)): a keyframe keeps both.
+        """
+        cfg = self.config
         # The odometry increment's covariance (its stated model), into the map frame as a prior.
         cov = cfg.odometry_cov(inc)
         R = _rot3(self._pose[2] if self._pose is not None else o[2])
@@ -569,19 +584,7 @@ class Slam2D:
                 self._last_info = m.info * cfg.icp_info_scale
             else:
                 self.stats.weak_matches += 1
-        t1 = time.process_time()
-        self.stats.cpu_match_s += t1 - t0
-        self._pose, self._last_odom = pose, o
-        if self._need_keyframe(pose):
-            self._add_keyframe(pose, feats, (pts, nrm), scan)
-        p2 = Pose2D(float(pose[0]), float(pose[1]), float(pose[2]))
-        t2 = time.process_time()
-        self.mapper.integrate(scan, p2)  # raw odometry mapping pays this too
-        t3 = time.process_time()
-        self.stats.cpu_integrate_s += t3 - t2
-        self.stats.scans += 1
-        self.stats.cpu_s += (t3 - t0) - (t3 - t2)
-        return p2
+        return pose, (feats, (pts, nrm))
 
     def _need_keyframe(self, pose: np.ndarray) -> bool:
         if not self.keyframes:

@@ -243,7 +243,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
     ss = res.slam_stats
     if ss:
         print(f"slam: {ss['scans']} scans, {ss['keyframes']} keyframes, {ss['loop_closures']} loop closures, "
-              f"{ss['map_rebuilds']} map rebuilds, {ss['weak_matches']} weak matches (odometry kept), CPU "
+              f"{ss['map_rebuilds']} map rebuilds, {ss['weak_matches']} weak matches (odometry kept), "
+              f"{ss.get('still_scans', 0)} standing still (estimate kept, not matched), CPU "
               f"{ss['cpu_per_scan_ms']:.2f} ms/scan = {100 * ss['cpu_s'] / max(res.cpu_time, 1e-9):.1f} % "
               "of the episode's CPU")
     _recording_lines(res.recording)
