@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 
 from reasonnav.behaviors import keys
-from reasonnav.behaviors.geometry import approach_pose, first_clear, free_spot_near
+from reasonnav.behaviors.geometry import approach_pose, first_clear, free_spot_near, is_clear, sees
 from reasonnav.behaviors.navigate import NavigateBehaviour
 from reasonnav.perception.landmarks import Landmark
 from reasonnav.types import Pose2D
@@ -40,6 +40,13 @@ class Approach(NavigateBehaviour):
     #: (extra stand-off m, lateral shift m) tried in turn when the same landmark is approached
     #: again after a failure (a recovery retry): a person or an obstacle may hold the first pose.
     CANDIDATES: tuple[tuple[float, float], ...] = ((0.0, 0.0), (0.0, -0.6), (0.0, 0.6), (0.5, 0.0))
+
+    #: Where else to look at an object on a wall from, when the pose above lies where the robot's own
+    #: map shows no free space or a wall in between (an object first seen from inside a doorway gets
+    #: its normal pointing into the room, whose far wall may lie nearer than the stand-off): the same
+    #: side, closer in steps of ``STEP`` down to ``NEAREST`` metres, then the other side of the object.
+    NEAREST: float = 0.6
+    STEP: float = 0.1
 
     def initialise(self) -> None:
         """Count retries on the same landmark, then start navigating."""
@@ -78,4 +85,34 @@ class Approach(NavigateBehaviour):
             yaw = pose.yaw if lm.category == "frontier" else math.atan2(lm.xy[1] - y, lm.xy[0] - x)
             candidates.append(Pose2D(x, y, yaw))
         # Skip poses the robot's own map shows blocked (a person standing there, a wall).
-        return first_clear(grid, candidates, self._attempt)
+        chosen = first_clear(grid, candidates, self._attempt)
+        if lm.normal is None or lm.category in ("frontier", "person") or sees(grid, chosen.x, chosen.y, lm.xy):
+            return chosen
+        better = self.seen_alternative(grid, lm)
+        if better is None:
+            return chosen
+        self.log.write("approach_moved", leaf=self.name, landmark=lm.id, planned=chosen, goal=better,
+                       reason="the stand-off pose is not in free space the robot has seen, or a wall is between")
+        return better
+
+    def seen_alternative(self, grid: object, lm: Landmark) -> Pose2D | None:
+        """The first pose in front of ``lm`` (closer, then on its other side) that is clear and sees it.
+
+        Args:
+            grid: the robot's own occupancy grid.
+            lm: a landmark with a face normal.
+
+        Returns:
+            The pose, facing the landmark, or None when none qualifies.
+        """
+        assert lm.normal is not None
+        x, y = lm.xy
+        n = max(0, int(math.floor((self.standoff - self.NEAREST) / self.STEP + 1e-9)))
+        closer = [self.standoff - k * self.STEP for k in range(1, n + 1)]
+        options = [(float(lm.normal), d) for d in closer]
+        options += [(float(lm.normal) + math.pi, d) for d in (self.standoff, *closer)]
+        for direction, dist in options:
+            px, py = x + dist * math.cos(direction), y + dist * math.sin(direction)
+            if is_clear(grid, px, py) and sees(grid, px, py, lm.xy):  # type: ignore[arg-type]
+                return Pose2D(px, py, math.atan2(y - py, x - px))
+        return None

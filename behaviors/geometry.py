@@ -144,6 +144,33 @@ def first_clear(grid: OccupancyGrid | None, poses: list[Pose2D], start: int, rad
     return poses[start % n]
 
 
+def sees(grid: OccupancyGrid | None, x: float, y: float, target: tuple[float, float],
+         stop_short: float = 0.3) -> bool:
+    """Whether (x, y) is known free on the robot's own map with no mapped wall between it and ``target``.
+
+    A pose in unknown space (behind a wall nobody has seen, outside the building) or one whose
+    straight line to the object crosses an occupied cell is no place to look at the object from.
+    The line is checked up to ``stop_short`` metres before ``target`` (the object's own wall).
+    A missing grid sees everything.
+    """
+    if grid is None:
+        return True
+    r, c = grid.world_to_cell(x, y)
+    if not grid.in_bounds(r, c) or not 0 <= int(grid.data[r, c]) < OccupancyGrid.FREE_THRESHOLD:
+        return False
+    dx, dy = target[0] - x, target[1] - y
+    length = math.hypot(dx, dy) - stop_short
+    if length <= 0:
+        return True
+    n = int(math.ceil(length / (0.5 * grid.resolution))) + 1
+    t = np.linspace(0.0, length / math.hypot(dx, dy), n)
+    cols = np.floor((x + t * dx - grid.origin[0]) / grid.resolution).astype(int)
+    rows = np.floor((y + t * dy - grid.origin[1]) / grid.resolution).astype(int)
+    rows_n, cols_n = grid.shape
+    inside = (rows >= 0) & (rows < rows_n) & (cols >= 0) & (cols < cols_n)
+    return not bool((grid.data[rows[inside], cols[inside]] >= OccupancyGrid.OCCUPIED_THRESHOLD).any())
+
+
 def free_spot_near(
     grid: OccupancyGrid | None, x: float, y: float, clearance: float = 0.35, search: float = 2.0
 ) -> tuple[float, float] | None:

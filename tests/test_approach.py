@@ -45,3 +45,23 @@ def test_approach_door_then_unknown_then_interrupted():
         assert h.log.of_kind("nav_cancelled")
     finally:
         h.close()
+
+
+def test_a_door_seen_from_inside_its_room_is_approached_from_free_space_the_robot_has_seen():
+    # The hospital's room 3041: standing inside it facing west, the robot sees the open door leaf at
+    # x = 87.8 m, whose normal points east, toward the camera; 2.1 m along it lies behind the
+    # room's east wall (x = 89.0 m) in space nobody has mapped (an episode once spent 360 s
+    # trying to get there). The leaf moves the pose closer, into the room, and logs why.
+    h = SimHarness("hospital", start=(88.6, 25.2, 180.0, 3))
+    try:
+        h.look(5.0)
+        door = h.nearest("door", (87.8, 25.2), 1.0)
+        assert door is not None and door.normal is not None and math.cos(door.normal) > 0.9, door
+        leaf = Approach(standoff=2.1)
+        assert h.run(leaf, max_time=30.0, landmark=door.id) == Status.SUCCESS, leaf.feedback_message
+        moved = h.log.of_kind("approach_moved")
+        assert len(moved) == 1 and moved[0]["planned"]["x"] > 89.0, moved
+        assert leaf.goal is not None and door.xy[0] + 0.55 < leaf.goal.x < 89.0 - 0.35, leaf.goal
+        assert math.cos(leaf.goal.yaw - math.pi) > 0.99
+    finally:
+        h.close()

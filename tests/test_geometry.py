@@ -10,6 +10,7 @@ from reasonnav.behaviors.geometry import (
     is_clear,
     pan_tilt_towards,
     project,
+    sees,
     stand_off_pose,
 )
 from reasonnav.perception.landmarks import Landmark
@@ -68,3 +69,19 @@ def test_a_frontier_against_an_unmapped_wall_is_pulled_into_seen_free_space():
     # Nothing seen near: no spot.
     assert free_spot_near(grid, 2.5, -2.4, search=1.0) is None
     assert free_spot_near(None, 1.0, 1.0) is None
+
+
+def test_sees_needs_seen_free_space_and_no_wall_in_between():
+    # A 4 m room seen free (x 0-4 m), its east wall mapped at x = 4 m, unknown beyond (outside).
+    data = np.full((60, 120), -1, np.int8)  # 6 m x 3 m, origin (0, 0)
+    data[:, :80] = 0
+    data[:, 80:82] = 100
+    grid = OccupancyGrid(data=data, resolution=0.05, origin=(0.0, 0.0))
+    door = (2.0, 1.5)
+    assert sees(grid, 3.5, 1.5, door)
+    assert not sees(grid, 5.0, 1.5, door)  # in unknown space behind the wall
+    data[20:40, 50:52] = 100  # a partition at x = 2.5 m between the pose and the door
+    assert not sees(grid, 3.5, 1.5, door)
+    # The object's own wall (within stop_short of it) does not hide it.
+    assert sees(grid, 2.4, 1.5, (2.6, 1.5), stop_short=0.3)
+    assert sees(None, 5.0, 1.5, door)
