@@ -102,7 +102,8 @@ class ReadLabel(RobotBehaviour):
         return Status.SUCCESS
 
     def terminate(self, new_status: Status) -> None:
-        """Interrupted: stop waiting for the reading."""
+        """Interrupted: stop waiting for the reading. Either way, let go of the full-resolution frame."""
         if new_status == Status.INVALID and self._call is not None:
             self._call.abandon()
         self._call = None
+        self._frame = None

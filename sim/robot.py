@@ -395,6 +395,7 @@ class SimRobot:
         if not full_resolution:
             return self._frame
         if self._full is None or self._full.stamp != self.clock():
+            self._full = None  # let the old frame go before the new one is rendered (peak memory)
             self._full = self._render(self.config.full_width, self.config.full_height)
         return self._full
 
@@ -805,6 +806,9 @@ class SimRobot:
             rgb, depth, seg = last[1]
             self.render_stats["full_reused" if full else "reused"] += 1
         else:
+            # The old frame of this size is no use any more: free it before rendering (peak memory).
+            self._last_render.pop((width, height), None)
+            last = None
             rgb, depth, seg = self.world.render(T_truth, width, height, c.hfov, c.near, c.far)
             for a in (rgb, depth, seg):
                 a.flags.writeable = False  # frames may be shared between re-uses: read-only
