@@ -14,6 +14,7 @@ the simulator and on a robot.
 from __future__ import annotations
 
 import math
+import os
 import re
 import resource
 import time
@@ -473,6 +474,10 @@ def _process_cpu() -> float:
     return u.ru_utime + u.ru_stime
 
 
+#: Episodes this process has started (1 for the first): the ``process`` record says which one this is.
+_EPISODES_IN_PROCESS = 0
+
+
 def run_episode(cfg: EpisodeConfig, on_progress: Callable[[str], None] | None = None,
                 on_warning: Callable[[str], None] | None = None) -> EpisodeResult:
     """Run one episode in the simulator.
@@ -543,7 +548,10 @@ def run_episode(cfg: EpisodeConfig, on_progress: Callable[[str], None] | None = 
 
     tune_tracker(agent.stream.tracker.config, cfg.realism, sim_robot.config.camera_rate)  # paper: 1.3 s window
     # Every library is loaded by now: one BLAS thread (idle OpenBLAS workers spin; reasonnav.threads).
-    log.write("process", malloc=malloc, blas=limit_blas_threads())
+    global _EPISODES_IN_PROCESS
+    _EPISODES_IN_PROCESS += 1  # a benchmark worker runs several (reasonnav.evaluation.EPISODES_PER_PROCESS)
+    log.write("process", malloc=malloc, blas=limit_blas_threads(), pid=os.getpid(),
+              episode_in_process=_EPISODES_IN_PROCESS)
     bb, bank, trajectory = agent.blackboard, agent.bank, agent.trajectory
     t0 = robot.clock()
     state = {"next_pose": t0, "next_progress": t0}

@@ -644,6 +644,23 @@ def _episode_process(job: tuple[Any, ...], conn: Any, parent_pid: int) -> None:
     conn.close()
 
 
+def _worker_process(conn: Any, parent_pid: int) -> None:
+    """Entry point of a reused episode process: run the jobs it is sent, one at a time, until told to stop.
+
+    Each job's record goes back on ``conn``; ``None`` received means stop. Imports and the OCR
+    models are loaded once per process instead of once per episode.
+    """
+    die_with_parent(parent_pid)
+    while True:
+        try:
+            job = conn.recv()
+        except (EOFError, OSError):
+            return
+        if job is None:
+            return
+        conn.send(asdict(_run_one_args(job)))
+
+
 def _ray_episode(job: tuple[Any, ...], driver_pid: int | None) -> EpisodeRecord:
     """A Ray task: the episode in a child process of the Ray worker (it dies with the worker).
 
@@ -666,53 +683,102 @@ def _signal_name(code: int | None) -> str:
         return f"signal {-code}"
 
 
-def _run_isolated(jobs: list[tuple[Any, ...]], workers: int, on_record: Any) -> list[EpisodeRecord]:
-    """Run each job in its own spawned process, at most ``workers`` at a time.
+#: Episodes a worker process runs before it is replaced by a fresh one (``run_suite``'s default).
+EPISODES_PER_PROCESS = 8
 
-    A process that exits without sending its record (killed, out of memory, a crash in C code) is
-    a failed record ``error: worker died (...)``; the others go on.
+
+def _run_isolated(jobs: list[tuple[Any, ...]], workers: int, on_record: Any,
+                  episodes_per_process: int = 1) -> list[EpisodeRecord]:
+    """Run the jobs in spawned worker processes, at most ``workers`` at a time.
+
+    A worker runs up to ``episodes_per_process`` episodes one after another (1: a fresh process per
+    episode), then a fresh one takes its place. A worker that exits without sending its record
+    (killed, out of memory, a crash in C code) makes that episode a failed record ``error: worker
+    died (...)``; a fresh worker runs the rest.
     """
     import multiprocessing as mp
     from multiprocessing.connection import wait
 
     ctx = mp.get_context("spawn")
+    per = max(1, int(episodes_per_process))
     pending = list(jobs)
-    running: dict[Any, tuple[Any, Any, tuple[Any, ...]]] = {}  # sentinel -> (process, conn, job)
+    # sentinel -> [process, connection, job it runs, episodes it has been given]
+    running: dict[Any, list[Any]] = {}
     done: list[EpisodeRecord] = []
+
+    def start_worker() -> None:
+        job = pending.pop(0)
+        if per == 1:
+            recv, send = ctx.Pipe(duplex=False)
+            proc = ctx.Process(target=_episode_process, args=(job, send, os.getpid()), daemon=True,
+                               name=f"episode-{job[1]}-{job[0].id}")
+            proc.start()
+            send.close()
+        else:
+            recv, child = ctx.Pipe(duplex=True)
+            proc = ctx.Process(target=_worker_process, args=(child, os.getpid()), daemon=True, name="episode-worker")
+            proc.start()
+            child.close()
+            recv.send(job)
+        running[proc.sentinel] = [proc, recv, job, 1]
+
+    def finish(rec: EpisodeRecord) -> None:
+        done.append(rec)
+        if on_record is not None:
+            on_record(rec)
+
+    def read_record(conn: Any) -> dict[str, Any] | None:
+        try:
+            return conn.recv() if conn.poll() else None
+        except (EOFError, OSError):
+            return None
+
+    def record_of(data: dict[str, Any] | None, proc: Any, job: tuple[Any, ...]) -> EpisodeRecord:
+        if data is not None:  # a worker started after an edit may know more fields: drop them
+            return EpisodeRecord(**{k: v for k, v in data.items() if k in EpisodeRecord.__dataclass_fields__})
+        task, ablation, backend, out_dir, suite_name = job[0], job[1], job[2], Path(job[3]), job[4]
+        proc.join(timeout=5.0)
+        return _error_record(task, ablation, backend, out_dir, suite_name,
+                             f"worker died ({_signal_name(proc.exitcode)})")
+
     try:
         while pending or running:
             while pending and len(running) < max(1, workers):
-                job = pending.pop(0)
-                recv, send = ctx.Pipe(duplex=False)
-                proc = ctx.Process(target=_episode_process, args=(job, send, os.getpid()), daemon=True,
-                                   name=f"episode-{job[1]}-{job[0].id}")
-                proc.start()
-                send.close()
-                running[proc.sentinel] = (proc, recv, job)
-            for sentinel in wait(list(running)):
-                proc, recv, job = running.pop(sentinel)
-                data = None
-                try:
-                    if recv.poll():
-                        data = recv.recv()
-                except (EOFError, OSError):
-                    data = None
-                recv.close()
-                proc.join()
-                if data is not None:  # a worker started after an edit may know more fields: drop them
-                    rec = EpisodeRecord(**{k: v for k, v in data.items() if k in EpisodeRecord.__dataclass_fields__})
-                else:
-                    task, ablation, backend, out_dir, suite_name = job[0], job[1], job[2], Path(job[3]), job[4]
-                    rec = _error_record(task, ablation, backend, out_dir, suite_name,
-                                        f"worker died ({_signal_name(proc.exitcode)})")
-                done.append(rec)
-                if on_record is not None:
-                    on_record(rec)
+                start_worker()
+            by_conn = {entry[1]: key for key, entry in running.items()}
+            for ready in wait(list(running) + list(by_conn)):
+                key = by_conn.get(ready, ready)
+                if key not in running:
+                    continue  # both its connection and its sentinel were ready: handled
+                proc, conn, job, given = running[key]
+                data = read_record(conn)
+                if data is None and proc.is_alive():
+                    continue  # the connection woke without a whole record yet
+                finish(record_of(data, proc, job))
+                if per > 1 and data is not None and proc.is_alive() and given < per and pending:
+                    nxt = pending.pop(0)
+                    try:
+                        conn.send(nxt)
+                        running[key] = [proc, conn, nxt, given + 1]
+                        continue
+                    except (BrokenPipeError, OSError):
+                        pending.insert(0, nxt)
+                running.pop(key)
+                if per > 1:
+                    try:
+                        conn.send(None)
+                    except (BrokenPipeError, OSError):
+                        pass
+                conn.close()
+                proc.join(timeout=30.0)
+                if proc.is_alive():
+                    proc.kill()
+                    proc.join()
     finally:
-        for proc, recv, _ in running.values():  # interrupted: no orphans
+        for proc, conn, _, _ in running.values():  # interrupted: no orphans
             proc.kill()
             proc.join()
-            recv.close()
+            conn.close()
     return done
 
 
@@ -870,6 +936,7 @@ def run_suite(
     progress: bool = True,
     collected: dict[tuple[str, str], EpisodeRecord] | None = None,
     isolate: bool = True,
+    episodes_per_process: int = EPISODES_PER_PROCESS,
 ) -> list[EpisodeRecord]:
     """Run every task under every ablation; matching finished results in ``out_dir`` are reused.
 
@@ -884,7 +951,9 @@ def run_suite(
         decision_latency: modelled seconds per backend call (None: the episode default).
         progress: print a line per finished episode.
         collected: filled with the records as they come (a caller writes tables even if interrupted).
-        isolate: run each episode in its own process (False: in this process, for debugging).
+        isolate: run the episodes in worker processes (False: in this process, for debugging).
+        episodes_per_process: episodes a worker process runs before a fresh one replaces it (1: a
+            process per episode). Reuse saves each episode the imports and the OCR model load.
 
     Returns:
         One record per (task, ablation), in suite order.
@@ -902,12 +971,13 @@ def run_suite(
     out_dir = Path(out_dir)
     with OutLock(out_dir):
         return _run_locked(suite, ablations, backend, out_dir, workers, executor, address, decision_latency,
-                           progress, collected if collected is not None else {}, isolate)
+                           progress, collected if collected is not None else {}, isolate, episodes_per_process)
 
 
 def _run_locked(suite: Suite, ablations: list[str], backend: str, out_dir: Path, workers: int, executor: str,
                 address: str | None, decision_latency: float | None, progress: bool,
-                records: dict[tuple[str, str], EpisodeRecord], isolate: bool) -> list[EpisodeRecord]:
+                records: dict[tuple[str, str], EpisodeRecord], isolate: bool,
+                episodes_per_process: int = 1) -> list[EpisodeRecord]:
     cache = out_dir / "worlds"
     jobs = []
     report = ResumeReport()
@@ -964,7 +1034,7 @@ def _run_locked(suite: Suite, ablations: list[str], backend: str, out_dir: Path,
                 rec = _error_record(j[0], j[1], j[2], Path(j[3]), j[4], f"worker died (ray: {type(exc).__name__})")
             _report(rec)
     elif isolate:
-        _run_isolated(jobs, workers, _report)
+        _run_isolated(jobs, workers, _report, episodes_per_process)
     else:
         for j in jobs:
             _report(_run_one_args(j))
@@ -1289,12 +1359,17 @@ def main(argv: list[str] | None = None) -> int:
                    "(`reasonnav run --slam`; part of each result's fingerprint)")
     p.add_argument("--odometry-noise", default="default", choices=["default", "harsh"],
                    help="simulated odometry noise preset for every task (`reasonnav run --odometry-noise`)")
+    p.add_argument("--episodes-per-process", type=int, default=EPISODES_PER_PROCESS,
+                   help=f"episodes a worker process runs before a fresh one replaces it (default "
+                   f"{EPISODES_PER_PROCESS}; 1: a fresh process per episode)")
     p.add_argument("--no-plots", action="store_true", help="skip matplotlib plots")
     args = p.parse_args(argv)
     from reasonnav.errors import ArgumentError, TaskIdError, brief
 
     if args.workers < 1 or args.workers > 256:
         raise ArgumentError(f"--workers must be in 1..256, got {args.workers}")
+    if args.episodes_per_process < 1:
+        raise ArgumentError(f"--episodes-per-process must be >= 1, got {args.episodes_per_process}")
     suite = load_suite(args.suite)
     if args.tasks:
         wanted = [w.strip() for w in args.tasks.split(",") if w.strip()]
@@ -1329,7 +1404,8 @@ def main(argv: list[str] | None = None) -> int:
     t_start = time.perf_counter()
     try:
         records = run_suite(suite, ablations, args.backend, out, args.workers, args.executor, args.address,
-                            args.decision_latency, collected=collected)
+                            args.decision_latency, collected=collected,
+                            episodes_per_process=args.episodes_per_process)
     except KeyboardInterrupt:
         records = [collected[(t.id, a)] for t in suite.tasks for a in ablations if (t.id, a) in collected]
         if records:  # tables of what finished, then the usual exit code for Ctrl-C

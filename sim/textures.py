@@ -65,9 +65,12 @@ class TextureError(ValueError):
 
 @functools.lru_cache(maxsize=1)
 def _font_path() -> str:
-    import matplotlib
+    # The font file matplotlib ships, found without importing matplotlib (17 MB of an episode's memory).
+    import importlib.util
 
-    path = Path(matplotlib.get_data_path()) / "fonts" / "ttf" / "DejaVuSans-Bold.ttf"
+    spec = importlib.util.find_spec("matplotlib")
+    roots = list(spec.submodule_search_locations or []) if spec is not None else []
+    path = Path(roots[0] if roots else ".") / "mpl-data" / "fonts" / "ttf" / "DejaVuSans-Bold.ttf"
     if not path.is_file():
         raise TextureError(f"font not found: {path} (matplotlib's DejaVuSans-Bold.ttf is needed)")
     return str(path)

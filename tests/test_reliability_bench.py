@@ -274,3 +274,22 @@ def test_unreachable_ray_cluster_is_an_error_not_a_hang(tmp_path: Path) -> None:
                           str(tmp_path / "o")], capture_output=True, text=True, timeout=180)
     assert cli.returncode == 2, cli.stderr[-2000:]
     assert "cannot reach the Ray cluster" in cli.stderr and "Traceback" not in cli.stderr
+
+
+def test_a_worker_runs_several_episodes_then_a_fresh_one_takes_over(tmp_path: Path) -> None:
+    # Three episodes on one worker that runs two at most: the first two share a process (imports
+    # and OCR models loaded once), the third gets a fresh one; every episode's log says which.
+    suite = load_suite(_suite(tmp_path, "  - {id: a, world: small, goal: '104', time_limit: 10}\n"
+                                        "  - {id: b, world: small, goal: '103', time_limit: 10}\n"
+                                        "  - {id: c, world: small, goal: '102', time_limit: 10}\n"))
+    out = tmp_path / "bench"
+    records = run_suite(suite, ["full"], out_dir=out, workers=1, progress=False, episodes_per_process=2)
+    assert [r.task for r in records] == ["a", "b", "c"]
+    assert all(r.failure_reason != "error" and "worker died" not in r.failure_reason for r in records), records
+    procs = []
+    for task in "abc":
+        log = next((out / "full" / task).glob("attempt-*/episode.jsonl"))
+        rec = next(json.loads(line) for line in log.read_text().splitlines() if '"kind": "process"' in line)
+        procs.append((rec["pid"], rec["episode_in_process"]))
+    assert procs[0][0] == procs[1][0] != procs[2][0], procs
+    assert [n for _, n in procs] == [1, 2, 1], procs
