@@ -21,7 +21,7 @@ def _run(env_extra: dict[str, str]) -> list[str]:
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="glibc only")
 def test_tune_malloc_sets_the_thresholds_once_on_glibc() -> None:
     first, second = _run({"REASONNAV_MALLOC": ""})
-    assert first == second == "glibc mmap/trim threshold 131072"
+    assert first == second == "glibc mmap threshold 1048576, trim threshold 131072"
 
 
 def test_tune_malloc_can_be_turned_off_and_says_so() -> None:
