@@ -370,12 +370,22 @@ class SimRobot:
         return self._level
 
     def occupancy(self) -> OccupancyGrid:
-        """The robot's own occupancy map (republished at ``map_rate``)."""
-        stale = self._grid is None or self.clock() - self._grid.stamp >= 1.0 / self.config.map_rate - 1e-9
-        if self._grid is None or (self._grid_dirty and stale):
-            self._grid = self.mapper.grid(self.clock())
-            self._grid_dirty = False
+        """The robot's own occupancy map, as last published (at ``map_rate``, on the robot's schedule).
+
+        Publication happens in the sensing step, at the first scan ``1 / map_rate`` seconds after the
+        last one, whoever reads the map and however often: reading it (the agent, a recorder, a
+        live view) never changes what the agent sees later. Before the first publication of a map
+        (start, a map reset) the mapper's grid of the moment is returned, not kept.
+        """
+        if self._grid is None:
+            return self.mapper.grid(self.clock())
         return self._grid
+
+    def _publish_map(self, now: float) -> None:
+        """Publish the mapper's grid when ``1 / map_rate`` seconds have passed since the last one."""
+        if self._grid is None or (self._grid_dirty and now - self._grid.stamp >= 1.0 / self.config.map_rate - 1e-9):
+            self._grid = self.mapper.grid(now)
+            self._grid_dirty = False
 
     def reset_map(self) -> None:
         """Forget the map (e.g. on a new floor); with SLAM, a new map and pose graph."""
@@ -744,6 +754,7 @@ class SimRobot:
             else:
                 self.mapper.integrate(self._scan)
             self._grid_dirty = True
+            self._publish_map(now)
             self._next_lidar = now + 1.0 / c.lidar_rate
         if c.camera_rate > 0 and (force or now + eps >= self._next_camera):
             self._frame = self._render(c.camera_width, c.camera_height)

@@ -248,3 +248,31 @@ def test_still_robot_reuses_the_lidar_cast_with_fresh_noise_and_motion_casts_ane
     finally:
         r.close()
         fresh.close()
+
+
+def test_reading_the_map_never_changes_what_is_published():
+    # The map is published on the robot's own schedule (map_rate), whoever reads it: a recorder or
+    # a live view reading it at other moments than the agent must not change the agent's episode.
+    # Robot A is read after every step, robot B only every 0.7 s; both drive to the same goal.
+    a, b = _robot(), _robot()
+    if a.navigator is None:
+        pytest.skip("navigator not available")
+    seen_a: dict[float, bytes] = {}
+    seen_b: dict[float, bytes] = {}
+    for r in (a, b):
+        r.navigate_to(Pose2D(8.0, 1.2, 0.0), tolerance=0.3)
+    for k in range(300):
+        a.spin_once(0.1)
+        b.spin_once(0.1)
+        g = a.occupancy()
+        seen_a[round(g.stamp, 6)] = g.data.tobytes()
+        if k % 7 == 6:
+            h = b.occupancy()
+            seen_b[round(h.stamp, 6)] = h.data.tobytes()
+    assert len(seen_a) >= 40 and len(seen_b) >= 30
+    assert set(seen_b) <= set(seen_a), sorted(set(seen_b) - set(seen_a))[:5]
+    assert all(seen_b[t] == seen_a[t] for t in seen_b)
+    assert a.truth_pose() == b.truth_pose()
+    assert a.navigation_status().state == b.navigation_status().state == NavState.SUCCEEDED
+    a.close()
+    b.close()
