@@ -421,18 +421,34 @@ class _BoundedLoader(yaml.SafeLoader):
             self._depth -= 1
 
     def construct_mapping(self, node: Any, deep: bool = False) -> Any:  # noqa: D102 - PyYAML hook
-        if isinstance(node, yaml.MappingNode):
-            seen: dict[Any, int] = {}
-            for key_node, _ in node.value:
-                if isinstance(key_node, yaml.ScalarNode):
-                    key = self.construct_object(key_node)
-                    line = key_node.start_mark.line + 1
-                    if key in seen:
-                        raise InputLimitError(
-                            f"duplicate key {brief(key)} at line {line} (also at line {seen[key]})"
-                        )
-                    seen[key] = line
+        _check_duplicate_keys(self, node)
         return super().construct_mapping(node, deep=deep)
+
+
+def _check_duplicate_keys(loader: Any, node: Any) -> None:
+    """Raise on a mapping node that holds one scalar key twice (the line of both named)."""
+    if isinstance(node, yaml.MappingNode):
+        seen: dict[Any, int] = {}
+        for key_node, _ in node.value:
+            if isinstance(key_node, yaml.ScalarNode):
+                key = loader.construct_object(key_node)
+                line = key_node.start_mark.line + 1
+                if key in seen:
+                    raise InputLimitError(f"duplicate key {brief(key)} at line {line} (also at line {seen[key]})")
+                seen[key] = line
+
+
+if getattr(yaml, "__with_libyaml__", False):
+
+    class _CBoundedLoader(yaml.CSafeLoader):  # type: ignore[misc,name-defined]
+        """libyaml's safe loader with the same duplicate-key check (nesting: see :func:`load_yaml_bounded`)."""
+
+        def construct_mapping(self, node: Any, deep: bool = False) -> Any:  # noqa: D102 - PyYAML hook
+            _check_duplicate_keys(self, node)
+            return super().construct_mapping(node, deep=deep)
+
+else:  # pragma: no cover - PyYAML without libyaml
+    _CBoundedLoader = None  # type: ignore[assignment,misc]
 
 
 def _measure_nodes(root: Any, max_depth: int, max_values: int) -> None:
@@ -477,8 +493,30 @@ def load_yaml_bounded(text: str, max_depth: int = MAX_NESTING, max_values: int =
         InputLimitError: a duplicate key, nesting or alias expansion beyond the limits (line named).
         yaml.YAMLError: bad syntax.
     """
-    loader = _BoundedLoader(text)
-    loader.max_depth = max_depth
+    if _CBoundedLoader is not None:
+        # libyaml: the nesting is checked on the event stream first (iteratively, in C), so its
+        # recursive composer never sees a document deeper than the limit; about 10x faster than
+        # PyYAML's Python parser on an 800-room plan (3.0 -> 0.3 s).
+        depth = 0
+        try:
+            for event in yaml.parse(text, Loader=yaml.CSafeLoader):
+                if isinstance(event, yaml.CollectionStartEvent):
+                    depth += 1
+                    if depth > max_depth:
+                        raise InputLimitError(
+                            f"nesting deeper than {max_depth} levels at line {event.start_mark.line + 1}")
+                elif isinstance(event, yaml.CollectionEndEvent):
+                    depth -= 1
+        except yaml.YAMLError as exc:  # libyaml's own bound (1000 levels), met while scanning ahead
+            if "nesting depth" not in str(exc):
+                raise
+            mark = getattr(exc, "problem_mark", None)
+            where = f" at line {mark.line + 1}" if mark is not None else ""
+            raise InputLimitError(f"nesting deeper than {max_depth} levels{where}") from None
+        loader: Any = _CBoundedLoader(text)
+    else:
+        loader = _BoundedLoader(text)
+        loader.max_depth = max_depth
     try:
         node = loader.get_single_node()
         if node is None:
