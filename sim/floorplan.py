@@ -927,12 +927,25 @@ def plan_issues(plan: FloorPlan) -> list[PlanIssue]:
             good_room.append(ri)
             if (p := _door_fit_issue(r.rect, r.door)) is not None:
                 add(room_el[ri], "door", p)
-        # Overlaps: rooms overlap nothing; corridors may overlap corridors.
-        for a_i, ri in enumerate(good_room):
+        # Overlaps: rooms overlap nothing; corridors may overlap corridors. Room pairs by a sweep
+        # along x (rooms sorted by their west edge: one whose west edge lies east of another's east
+        # edge overlaps none after it), reported in plan order as a pairwise loop would.
+        pos = {ri: k for k, ri in enumerate(good_room)}
+        by_x = sorted(good_room, key=lambda ri: floor.rooms[ri].rect[0])
+        partners: dict[int, list[int]] = {ri: [] for ri in good_room}
+        for k, ri in enumerate(by_x):
             ra = floor.rooms[ri].rect
-            for rj in good_room[a_i + 1 :]:
-                if rect_overlap(ra, floor.rooms[rj].rect):
-                    add(room_el[rj], "rect", f"overlaps {room_el[ri]}")
+            for rj in by_x[k + 1 :]:
+                rb = floor.rooms[rj].rect
+                if rb[0] >= ra[2] - _TOL:
+                    break
+                if rect_overlap(ra, rb):
+                    first, second = (ri, rj) if pos[ri] < pos[rj] else (rj, ri)
+                    partners[first].append(second)
+        for ri in good_room:
+            ra = floor.rooms[ri].rect
+            for rj in sorted(partners[ri], key=pos.__getitem__):
+                add(room_el[rj], "rect", f"overlaps {room_el[ri]}")
             for ci in good_cor:
                 if rect_overlap(ra, floor.corridors[ci].rect):
                     add(room_el[ri], "rect", f"overlaps {cor_el[ci]}")

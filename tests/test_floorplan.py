@@ -340,3 +340,28 @@ def test_sign_checker_catches_wrong_arrows() -> None:
     plan.floors[0].signs[0].rows[0].arrow = "right"
     assert any("101" in p for p in sign_direction_problems(plan))
     assert _straight_line_ok(plan)
+
+
+def test_room_overlaps_are_found_by_the_sweep_as_by_every_pair() -> None:
+    # 120 rooms scattered so that some overlap: plan_issues' sweep along x must report exactly the
+    # pairs (and in the same order) that comparing every pair reports.
+    from reasonnav.sim.floorplan import Corridor, Door, Floor, FloorPlan, Room, Start, plan_issues, rect_overlap
+
+    rng = np.random.default_rng(3)
+    rooms = []
+    for i in range(120):
+        x, y = float(rng.uniform(0, 60)), float(rng.uniform(3, 20))
+        rooms.append(Room(number=str(100 + i), rect=(x, y, x + float(rng.uniform(2, 6)), y + 3.0),
+                          door=Door(wall="south", offset=1.0)))
+    plan = FloorPlan(name="o", floors=[Floor(level=1, corridors=[Corridor(id="C", rect=(0.0, 0.0, 70.0, 2.4))],
+                                             rooms=rooms)], start=Start(floor=1, x=1.0, y=1.2))
+    found = [(i.element, i.problem) for i in plan_issues(plan) if i.problem.startswith("overlaps floors")]
+    expected = []
+    for a in range(len(rooms)):
+        for b in range(a + 1, len(rooms)):
+            if rect_overlap(rooms[a].rect, rooms[b].rect):
+                expected.append((b, a))
+    assert len(expected) > 20
+    assert len(found) == len(expected)
+    for (element, problem), (b, a) in zip(found, expected, strict=True):
+        assert f"room {rooms[b].number}" in element and f"room {rooms[a].number}" in problem, (element, problem)
