@@ -636,16 +636,8 @@ def die_with_parent(parent_pid: int | None = None, poll: float = 0.5) -> None:
     threading.Thread(target=watch, name="parent-watch", daemon=True).start()
 
 
-def _episode_process(job: tuple[Any, ...], conn: Any, parent_pid: int) -> None:
-    """Entry point of one episode process: run the job, send the record back, exit."""
-    die_with_parent(parent_pid)
-    rec = _run_one_args(job)
-    conn.send(asdict(rec))
-    conn.close()
-
-
 def _worker_process(conn: Any, parent_pid: int) -> None:
-    """Entry point of a reused episode process: run the jobs it is sent, one at a time, until told to stop.
+    """Entry point of an episode worker process: run the jobs it is sent, one at a time, until told to stop.
 
     Each job's record goes back on ``conn``; ``None`` received means stop. Imports and the OCR
     models are loaded once per process instead of once per episode.
@@ -708,19 +700,12 @@ def _run_isolated(jobs: list[tuple[Any, ...]], workers: int, on_record: Any,
 
     def start_worker() -> None:
         job = pending.pop(0)
-        if per == 1:
-            recv, send = ctx.Pipe(duplex=False)
-            proc = ctx.Process(target=_episode_process, args=(job, send, os.getpid()), daemon=True,
-                               name=f"episode-{job[1]}-{job[0].id}")
-            proc.start()
-            send.close()
-        else:
-            recv, child = ctx.Pipe(duplex=True)
-            proc = ctx.Process(target=_worker_process, args=(child, os.getpid()), daemon=True, name="episode-worker")
-            proc.start()
-            child.close()
-            recv.send(job)
-        running[proc.sentinel] = [proc, recv, job, 1]
+        conn, child = ctx.Pipe(duplex=True)
+        proc = ctx.Process(target=_worker_process, args=(child, os.getpid()), daemon=True, name="episode-worker")
+        proc.start()
+        child.close()
+        conn.send(job)
+        running[proc.sentinel] = [proc, conn, job, 1]
 
     def finish(rec: EpisodeRecord) -> None:
         done.append(rec)
@@ -755,7 +740,7 @@ def _run_isolated(jobs: list[tuple[Any, ...]], workers: int, on_record: Any,
                 if data is None and proc.is_alive():
                     continue  # the connection woke without a whole record yet
                 finish(record_of(data, proc, job))
-                if per > 1 and data is not None and proc.is_alive() and given < per and pending:
+                if data is not None and proc.is_alive() and given < per and pending:
                     nxt = pending.pop(0)
                     try:
                         conn.send(nxt)
@@ -764,11 +749,10 @@ def _run_isolated(jobs: list[tuple[Any, ...]], workers: int, on_record: Any,
                     except (BrokenPipeError, OSError):
                         pending.insert(0, nxt)
                 running.pop(key)
-                if per > 1:
-                    try:
-                        conn.send(None)
-                    except (BrokenPipeError, OSError):
-                        pass
+                try:
+                    conn.send(None)  # stop
+                except (BrokenPipeError, OSError):
+                    pass
                 conn.close()
                 proc.join(timeout=30.0)
                 if proc.is_alive():

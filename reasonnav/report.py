@@ -388,7 +388,9 @@ def write_report(run_dir: str | Path, out: str | Path | None = None, world: str 
     ]
     n_fallback = sum(1 for v in views if v.source.startswith("fallback"))
     n_recov = sum(1 for r in records if r.get("kind") == "recovery")
-    facts.append(["recoveries / fallbacks", f"{n_recov} recovery records, {n_fallback} decision(s) by fallback"])
+    n_moved = sum(1 for r in records if r.get("kind") == "approach_moved")
+    facts.append(["recoveries / fallbacks", f"{n_recov} recovery records, {n_fallback} decision(s) by fallback, "
+                  f"{n_moved} approach pose(s) moved to seen free space"])
     if recording:
         bag = recording.get("bag")
         errs = recording.get("errors") or []
@@ -457,7 +459,7 @@ def write_report(run_dir: str | Path, out: str | Path | None = None, world: str 
         out_parts.append("<h2>Dialogue</h2>" + _table(
             [[f"{float(r.get('t', 0)):.1f}", _esc(r.get("speaker")), _esc(r.get("text") or "(no answer)")]
              for r in talk], ["t (s)", "who", "said"]))
-    problems = [r for r in records if r.get("kind") in ("recovery", "error", "leaf_failure")]
+    problems = [r for r in records if r.get("kind") in ("recovery", "error", "leaf_failure", "approach_moved")]
     out_parts.append(f"<h2>Recoveries and errors ({len(problems)})</h2>")
     out_parts.append(_table([[f"{float(r.get('t', 0)):.1f}", _esc(r.get("kind")), _esc(r.get("leaf", "")),
                               _esc(r.get("problem") or r.get("error") or r.get("reason") or "")

@@ -817,7 +817,8 @@ class SimRobot:
             rgb, depth, seg = last[1]
             self.render_stats["full_reused" if full else "reused"] += 1
         else:
-            # The old frame of this size is no use any more: free it before rendering (peak memory).
+            # The old frame of this size is no use any more: free it (the cache's reference and this
+            # function's) before rendering the new one (peak memory).
             self._last_render.pop((width, height), None)
             last = None
             rgb, depth, seg = self.world.render(T_truth, width, height, c.hfov, c.near, c.far)
