@@ -45,3 +45,15 @@ def test_a_sign_reached_by_following_another_supersedes_it():
     lms = [sign(0, 0.0, 0.0, North=["3020-3040"]), sign(1, 0.0, 20.0, East=["3026-3030"])]
     # Standing nearer the first sign, the robot still follows the second (it got there by the first).
     assert sign_direction(parse_label("3027"), lms, Pose2D(0.0, 8.0))[:2] == (1, "East")
+
+
+def test_a_row_naming_the_room_outranks_a_range_holding_it():
+    # OCR read the North row "1086-1100" as "1085-1100": the East row names 1085 itself.
+    lms = [sign(0, 0.0, 0.0, North=["1085-1100 Support"], East=["1085 Stairs"], West=["1001-1050"])]
+    assert sign_direction(parse_label("1085"), lms, Pose2D(0.0, -1.0)) == (0, "East", "1085 Stairs")
+    # Of two ranges holding the goal, the narrower one wins, whatever the cardinal order.
+    lms = [sign(0, 0.0, 0.0, North=["1001-1100"], South=["1080-1090"])]
+    assert sign_direction(parse_label("1085"), lms, Pose2D(0.0, -1.0))[:2] == (0, "South")
+    # One row: it is followed, as before.
+    lms = [sign(0, 0.0, 0.0, North=["1001-1100"])]
+    assert sign_direction(parse_label("1085"), lms, Pose2D(0.0, -1.0))[:2] == (0, "North")

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 
 from reasonnav.labels import parse_label
-from reasonnav.perception.landmarks import DOOR, ELEVATOR, FRONTIER, SIGN, Landmark, Snapshot, empty_directions
+from reasonnav.perception.landmarks import DOOR, ELEVATOR, FRONTIER, PERSON, SIGN, Landmark, Snapshot, empty_directions
 from reasonnav.types import Pose2D
 from reasonnav.vlm.cues.floor import elevator_sign
 from reasonnav.vlm.cues.series import series_evidence
@@ -95,6 +95,51 @@ def test_goal_on_another_floor_explores_instead_of_reading_doors():
     lms.append(Landmark("elevator_0", ELEVATOR, (20.0, 0.0, 1.0)))
     d = SymbolicReasoner().choose("Room B-219", Snapshot(lms, robot=Pose2D(1.0, 1.2), floor=1))
     assert d.rule == "elevator"
+
+
+def test_elevator_search_prefers_a_far_sign_or_person_to_the_nearest_frontier():
+    # Floor 1, goal on floor 3, nothing read: a sign seen 25 m down the corridor tells more per
+    # metre than the frontier 3 m away (the old rule took the nearest frontier, crawling round the start).
+    lms = [
+        door(0, 2.0, 2.4),
+        Landmark("frontier_near", FRONTIER, (3.0, -1.5, 0.0)),
+        Landmark("frontier_far", FRONTIER, (30.0, 1.2, 0.0)),
+        Landmark("sign_far", SIGN, (25.0, 2.4, 1.6)),
+    ]
+    d = SymbolicReasoner().choose("Room B-319", Snapshot(lms, robot=Pose2D(1.0, 1.2), floor=1))
+    assert (lms[d.index].id, d.rule) == ("sign_far", "find_elevator"), d.reasoning
+    # A person in view is asked too, however far.
+    lms[3] = Landmark("person_far", PERSON, (20.0, 1.2, 0.9))
+    d = SymbolicReasoner().choose("Room B-319", Snapshot(lms, robot=Pose2D(1.0, 1.2), floor=1))
+    assert lms[d.index].id == "person_far", d.reasoning
+
+
+def test_following_an_elevator_row_reads_the_signs_it_passes_and_never_steps_back():
+    lms = [
+        elevator_sign_lm(0, 0.0, "East"),
+        Landmark("sign_1", SIGN, (8.0, 2.4, 1.6)),  # unread, ahead along the row
+        door(2, 10.0, 2.4),
+        Landmark("frontier_e", FRONTIER, (16.0, 1.2, 0.0)),
+    ]
+    d = SymbolicReasoner().choose("Room 3027", Snapshot(lms, robot=Pose2D(4.0, 1.2), floor=1))
+    assert (lms[d.index].id, d.rule) == ("sign_1", "read_sign"), d.reasoning
+    # At the corridor's end, with only doors just behind: no step back door by door.
+    lms = [
+        elevator_sign_lm(0, 0.0, "East"),
+        door(1, 17.0, 2.4),
+        door(2, 14.0, 2.4),
+        Landmark("frontier_w", FRONTIER, (-12.0, 1.2, 0.0)),
+    ]
+    d = SymbolicReasoner().choose("Room 3027", Snapshot(lms, robot=Pose2D(18.0, 1.2), floor=1))
+    assert lms[d.index].category != DOOR and d.rule == "find_elevator", d.reasoning
+
+
+def test_the_elevator_row_of_the_sign_reached_by_following_another_is_followed():
+    # Sign 0 points East to the elevator; sign 1, reached that way, points North. Standing nearer
+    # sign 0 again (or having seen it last), the robot follows sign 1.
+    lms = [elevator_sign_lm(0, 0.0, "East"), elevator_sign_lm(1, 20.0, "North")]
+    lms[0].last_seen = 50.0
+    assert elevator_sign(lms, Pose2D(8.0, 0.0)) == (1, "North")
 
 
 def test_department_cue_links_a_department_sign_to_the_goal():

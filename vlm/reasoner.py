@@ -441,7 +441,7 @@ class SymbolicReasoner:
             # No elevator seen yet: the doors here cannot be the goal; find one. (A snapshot's
             # floor 0 is its default: the robot's floor was not given.)
             if ctx.floor != 0:
-                decision = self._find_elevator(ctx, first("elevator_sign"), used)
+                decision = self._find_elevator(ctx, first("elevator_sign"), used, belief)
                 if decision is not None:
                     used.insert(0, ev)
                     return decision
@@ -680,21 +680,44 @@ class SymbolicReasoner:
             )
         return i, f"{head}: landmark {i}, {what}, {dist(lms[i].xy):.1f} m away"
 
-    def _find_elevator(self, ctx: CueContext, sign: Evidence | None, used: list[Evidence]) -> Decision | None:
-        """The next step towards an elevator not seen yet: a sign's elevator row, a sign, a person, a frontier."""
+    def _find_elevator(
+        self, ctx: CueContext, sign: Evidence | None, used: list[Evidence], belief: BeliefMap
+    ) -> Decision | None:
+        """The next step towards an elevator not seen yet (the doors here cannot be the goal).
+
+        In order: an unread sign within ``sign_radius`` (ahead, while following a row), since its
+        elevator row may point the way; the furthest step along the latest sign's elevator row
+        (only forward: never back along the corridor door by door); a person within
+        ``ask_radius``; else the landmark that tells most per metre (:meth:`_explore` over
+        frontiers, unread signs and people anywhere: a sign or a person seen at a distance, or the
+        frontier opening the most of the unknown, before the nearest frontier).
+        """
         lms, robot, dist, unvisited = ctx.lms, ctx.robot, ctx.dist, ctx.candidates
         head = (
             f"I am looking for {ctx.name} on floor {ctx.target_floor} but I am on floor {ctx.floor} and have seen "
             "no elevator"
         )
-        if sign is not None:
-            heading = sign.heading
-            rp = heading.progress((robot.x, robot.y))
+        heading = sign.heading if sign is not None else None
+        rp = heading.progress((robot.x, robot.y)) if heading is not None else 0.0
+        signs = [
+            i for i in unvisited
+            if lms[i].category == SIGN and robot.distance_to(lms[i].xy) <= self.sign_radius
+            and (heading is None or heading.progress(lms[i].xy) >= rp - 2.0)
+        ]
+        if signs:
+            i = min(signs, key=lambda j: (dist(lms[j].xy), j))
+            if sign is not None:
+                used.append(sign)
+            return Decision(
+                i, f"{head}; landmark {i} is an unread sign nearby that may point to one. Chosen landmark: [{i}]",
+                "read_sign",
+            )
+        if sign is not None and heading is not None:
             ahead = [
                 i
                 for i in unvisited
                 if lms[i].category in (FRONTIER, SIGN, DOOR)
-                and heading.progress(lms[i].xy) >= max(rp - 2.0, 0.3)
+                and heading.progress(lms[i].xy) >= max(rp + 1.0, 0.3)
                 and heading.lateral(lms[i].xy) <= self.corridor_band
             ]
             if ahead:
@@ -710,27 +733,20 @@ class SymbolicReasoner:
                     f"Chosen landmark: [{i}]",
                     "elevator_sign",
                 )
-        signs = [i for i in unvisited if lms[i].category == SIGN and robot.distance_to(lms[i].xy) <= self.sign_radius]
-        if signs:
-            i = min(signs, key=lambda j: (dist(lms[j].xy), j))
-            return Decision(
-                i, f"{head}; landmark {i} is an unread sign nearby that may point to one. Chosen landmark: [{i}]",
-                "read_sign",
-            )
         people = [i for i in unvisited if lms[i].category == PERSON and robot.distance_to(lms[i].xy) <= self.ask_radius]
         if people:
             i = min(people, key=lambda j: (dist(lms[j].xy), j))
             return Decision(i, f"{head}; landmark {i} is a person nearby, so I ask. Chosen landmark: [{i}]", "ask")
-        frontiers = [i for i in unvisited if lms[i].category == FRONTIER]
-        if frontiers:
-            i = min(frontiers, key=lambda j: (dist(lms[j].xy), j))
-            return Decision(
-                i,
-                f"{head}; the doors on this floor cannot be the goal, so I explore: landmark {i} is the nearest "
-                f"frontier. Chosen landmark: [{i}]",
-                "find_elevator",
-            )
-        return None
+        pool = [i for i in unvisited if lms[i].category in (FRONTIER, SIGN)]
+        if not pool and not any(lms[i].category == PERSON for i in unvisited):
+            return None
+        i, why = self._explore(ctx, belief, pool, ask=True)
+        return Decision(
+            i,
+            f"{head}; the doors on this floor cannot be the goal, so I look for the way to one: {why}. "
+            f"Chosen landmark: [{i}]",
+            "find_elevator",
+        )
 
     def _follow(self, heading: Heading, pool: list[int], ctx: CueContext) -> tuple[int, str] | None:
         """The next door or frontier along a direction, or None when nothing lies ahead in it.

@@ -10,24 +10,40 @@ from __future__ import annotations
 import math
 
 from reasonnav.perception.landmarks import CARDINALS, DOOR, ELEVATOR, SIGN, Landmark, cardinal_to_yaw
+from reasonnav.types import Pose2D
 from reasonnav.vlm.cues import Cue, CueContext, Evidence, Heading, cone_field, register_cue
 
 ELEVATOR_WORDS = ("elevator", "elevators", "lift", "lifts")
 
 
-def elevator_sign(lms: list[Landmark]) -> tuple[int, str] | None:
-    """(sign index, cardinal) of the most recently seen read sign with a row naming an elevator."""
-    found: tuple[int, str] | None = None
-    for i, lm in enumerate(lms):
-        if lm.category != SIGN or not lm.visited:
-            continue
-        directions = lm.info.get("directions") or {}
-        for cardinal in CARDINALS:
-            rows = directions.get(cardinal, []) or []
-            if any(any(w in str(t).lower().split() for w in ELEVATOR_WORDS) for t in rows):
-                if found is None or lm.last_seen >= lms[found[0]].last_seen:
-                    found = (i, cardinal)
-    return found
+def names_elevator(text: str) -> bool:
+    """Whether a sign row names an elevator (``Elevator``, ``Lifts ->``; not ``Elevation``)."""
+    return any(w in str(text).lower().replace("-", " ").split() for w in ELEVATOR_WORDS)
+
+
+def elevator_sign(lms: list[Landmark], robot: Pose2D | None = None) -> tuple[int, str] | None:
+    """(sign index, cardinal) of the read sign whose elevator row to follow now, or None.
+
+    As with a goal's row (:func:`reasonnav.vlm.cues.sign.sign_direction`): a sign whose elevator
+    row points at another such sign (the next junction's, reached by following it) is superseded
+    by it, and of those left the nearest to the robot is followed. Without a robot pose, the most
+    recently seen sign.
+    """
+    hits = [
+        i for i, lm in enumerate(lms)
+        if lm.category == SIGN and lm.visited
+        and any(names_elevator(t) for rows in (lm.info.get("directions") or {}).values() for t in rows or [])
+    ]
+    if not hits:
+        return None
+    if robot is None:
+        i = max(hits, key=lambda j: (lms[j].last_seen, j))
+        directions = lms[i].info.get("directions") or {}
+        return i, next(c for c in CARDINALS if any(names_elevator(t) for t in directions.get(c, []) or []))
+    from reasonnav.vlm.cues.sign import sign_direction
+
+    hit = sign_direction(None, lms, robot, match=names_elevator)  # type: ignore[arg-type]
+    return None if hit is None else (hit[0], hit[1])
 
 
 @register_cue
@@ -53,7 +69,7 @@ class FloorCue(Cue):
                 data={"target_floor": ctx.target_floor, "elevators": elevators},
             )
         ]
-        hit = elevator_sign(ctx.lms)
+        hit = elevator_sign(ctx.lms, ctx.robot)
         if hit is not None:
             sign_i, cardinal = hit
             yaw = cardinal_to_yaw(cardinal)

@@ -23,7 +23,7 @@ CORRIDOR_BAND = 3.0
 
 
 def sign_direction(
-    goal: RoomLabel,
+    goal: RoomLabel | None,
     lms: list[Landmark],
     robot: Pose2D,
     match: Callable[[str], bool] | None = None,
@@ -32,7 +32,10 @@ def sign_direction(
 ) -> tuple[int, str, str] | None:
     """(sign index, cardinal, row text) for the sign to follow now, or None.
 
-    ``match(row_text)`` says whether a row leads to the goal (default: the row lists it).
+    ``match(row_text)`` says whether a row leads to the goal (default: the row lists it). Of one
+    sign's rows listing the goal, the narrowest wins: the row naming the room itself over a range
+    holding it (``1085 Stairs`` over ``1085-1100 Support``), then the shorter range; with ``match``,
+    the first row in cardinal order.
 
     Among visited signs whose rows list the goal, one that points at another of them (the next
     junction's sign, which the robot reached by following it) is superseded by it; of the signs
@@ -45,11 +48,18 @@ def sign_direction(
             continue
         directions = lm.info.get("directions") or {}
         found = None
+        width = math.inf
         for cardinal in CARDINALS:
             for text in directions.get(cardinal, []) or []:
                 hit = match(text) if match is not None else row_covers(text, goal)
-                if found is None and hit:
-                    found = (i, cardinal, str(text))
+                if not hit:
+                    continue
+                # A row naming the room itself outranks a range holding it, and a narrow range a
+                # wide one (a misread range end can make two rows cover the goal).
+                span = row_span(text, goal) if match is None else None
+                w = float(span[1] - span[0]) if span is not None else math.inf
+                if found is None or w < width:
+                    found, width = (i, cardinal, str(text)), w
         if found is not None:
             hits.append(found)
     if not hits:
