@@ -114,6 +114,21 @@ def test_elevator_search_prefers_a_far_sign_or_person_to_the_nearest_frontier():
     assert lms[d.index].id == "person_far", d.reasoning
 
 
+def test_elevator_search_leaves_frontiers_inside_rooms():
+    # Corridor y in [0, 2.4]; door 0 on the north wall faces south into it. The frontier behind it
+    # (in the room) is nearer than the corridor's far frontier but is a dead end.
+    lms = [
+        door(0, 4.0, 2.4),
+        Landmark("frontier_room", FRONTIER, (4.5, 4.0, 0.0)),
+        Landmark("frontier_corridor", FRONTIER, (22.0, 1.2, 0.0)),
+    ]
+    d = SymbolicReasoner().choose("Room B-319", Snapshot(lms, robot=Pose2D(1.0, 1.2), floor=1))
+    assert lms[d.index].id == "frontier_corridor", d.reasoning
+    # With only the room's frontier left, it is explored.
+    d = SymbolicReasoner().choose("Room B-319", Snapshot(lms[:2], robot=Pose2D(1.0, 1.2), floor=1))
+    assert lms[d.index].id == "frontier_room", d.reasoning
+
+
 def test_following_an_elevator_row_reads_the_signs_it_passes_and_never_steps_back():
     lms = [
         elevator_sign_lm(0, 0.0, "East"),

@@ -172,6 +172,31 @@ class PathDistances:
         return float(self.dist[cell])
 
 
+def behind_a_door(xy: tuple[float, float], doors: list, depth: float = 0.2, reach: float = 4.0) -> bool:
+    """Whether a point lies inside a room: behind a door's plane (away from its face) near it.
+
+    A door's ``normal`` is the way its face points (into the corridor); a point more than ``depth``
+    metres behind that plane, within ``reach`` metres of the door and within half ``reach`` of its
+    line, is in the room behind it.
+
+    Args:
+        xy: the point.
+        doors: door landmarks with a normal.
+        depth: metres behind the door plane.
+        reach: metres from the door.
+    """
+    for d in doors:
+        dx, dy = xy[0] - d.xy[0], xy[1] - d.xy[1]
+        if dx * dx + dy * dy > reach * reach:
+            continue
+        nx, ny = math.cos(d.normal), math.sin(d.normal)
+        along = dx * nx + dy * ny
+        across = abs(-dx * ny + dy * nx)
+        if along < -depth and across <= 0.5 * reach:
+            return True
+    return False
+
+
 # ----------------------------------------------------------------------------------------------
 # The reasoner
 # ----------------------------------------------------------------------------------------------
@@ -740,6 +765,12 @@ class SymbolicReasoner:
         pool = [i for i in unvisited if lms[i].category in (FRONTIER, SIGN)]
         if not pool and not any(lms[i].category == PERSON for i in unvisited):
             return None
+        # A frontier inside a room (behind one of its doors) is a dead end: elevators are off a
+        # corridor or a lobby. Such frontiers are explored only when nothing else is left.
+        doors = [lm for lm in lms if lm.category == DOOR and lm.normal is not None]
+        outside = [i for i in pool if lms[i].category != FRONTIER or not behind_a_door(lms[i].xy, doors)]
+        if outside:
+            pool = outside
         i, why = self._explore(ctx, belief, pool, ask=True)
         return Decision(
             i,
