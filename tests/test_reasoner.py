@@ -282,6 +282,35 @@ def test_a_long_sign_range_is_read_door_by_door_only_near_the_goal(read, skips):
         assert d.index == 2 and "within 162-170" in d.reasoning, d.reasoning
 
 
+def test_a_row_naming_the_room_itself_reads_the_doors_near_its_number():
+    # "A-320 Reception" East; door A-317 read: within 4 of 320, so the doors are read one by one
+    # (the row's span alone, 320-320, made every other door "outside" and the robot skip past it).
+    lms = [
+        _east_sign("A-320 Reception"),
+        _door(1, 6.0, -0.2, "A-317", math.pi / 2),
+        lm(2, DOOR, 9.0, 2.6),
+        lm(3, FRONTIER, 17.0, 1.2),
+    ]
+    d = SymbolicReasoner().choose("Room A-320", Snapshot(lms, robot=Pose2D(6.0, 1.2), floor=3))
+    assert d.index == 2 and "within 316-324" in d.reasoning, d.reasoning
+
+
+def test_skipping_along_a_corridor_never_steps_into_a_room():
+    # Corridor y in [0, 2.4], ending at x = 20 with a door in its end wall (facing West). The
+    # frontier at x = 22 lies in the room behind that door: the step along the corridor is the
+    # end door itself, which is read on arrival.
+    end_door = lm(2, DOOR, 20.0, 1.2)
+    end_door.normal = math.pi
+    lms = [
+        _east_sign("3025-3041"),
+        _door(1, 10.0, -0.2, "3021", math.pi / 2),
+        end_door,
+        lm(3, FRONTIER, 22.0, 1.0),
+    ]
+    d = SymbolicReasoner().choose("Room 3037", Snapshot(lms, robot=Pose2D(12.0, 1.2), floor=3))
+    assert d.index == 2 and "outside 3025-3041" in d.reasoning, d.reasoning
+
+
 def test_following_a_sign_reads_a_door_when_none_read_nearby():
     lms = [_east_sign(), lm(1, DOOR, 5.0, 2.6), lm(2, FRONTIER, 11.0, 1.2), lm(3, FRONTIER, 2.0, 6.0)]
     d = SymbolicReasoner().choose("Room 3037", Snapshot(lms, robot=Pose2D(1.0, 1.2), floor=3))

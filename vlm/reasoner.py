@@ -14,9 +14,10 @@ the decision's reasoning lists the cues that moved it.
 **Decision.** The evidence is taken in the order of trust the paper's prompt asks for:
 
 1. **Directory** for a staff-name goal (the room number is one lookup away).
-2. **Floor**: an elevator when the goal's floor differs from the current floor; with none seen, a
-   sign row naming the elevator, an unread sign, a person, or a frontier (the doors here cannot
-   be the goal).
+2. **Floor**: an elevator when the goal's floor differs from the current floor; with none seen, an
+   unread sign nearby, the latest sign row naming the elevator (forward only), a person nearby,
+   else the landmark that tells most per metre among frontiers outside rooms, signs and people
+   anywhere (the doors here cannot be the goal).
 3. **Series**: unread doors among read doors of another wing's series are left out.
 4. **Signs** ("follow those directions. This will take precedence"): the sign row listing the goal
    (or naming its department) gives a cone; until a sign has told the way an unread sign nearby is
@@ -28,9 +29,10 @@ the decision's reasoning lists the cues that moved it.
    direction); a vague note gives a direction only when no sign does.
 7. **Numbering direction** along a wall when no sign or note gives one.
 8. **Following a direction** along the corridor: read a door to see where the numbering is; while
-   the numbers are outside the goal's range (the sign row's, or within 4 of the goal; a row's range
-   longer than 17 numbers only within 8 of the goal), skip ahead up to 12 m; inside the range,
-   read the doors one by one.
+   the numbers are outside the goal's range (the sign row's, or within 4 of the goal, also for a
+   row naming the room itself; a row's range longer than 17 numbers only within 8 of the goal),
+   skip ahead up to 12 m; inside the range, read the doors one by one. The steps stay in the
+   corridor: a frontier inside a room (behind a door) is taken only when nothing else lies ahead.
 9. **Nothing known** (no cue gave a direction or a spot): the landmark with the best expected
    progress per metre on the belief; when the belief is flat, the one whose reading would narrow
    it most per metre: a person (asked even when far: "ask people seen at a distance before
@@ -799,6 +801,11 @@ class SymbolicReasoner:
         ]
         if not ahead:
             return None
+        # Following a corridor stays in it: a frontier inside a room (behind a door) is no step
+        # along the way, unless nothing else lies ahead.
+        doors = [lm for lm in lms if lm.category == DOOR and lm.normal is not None]
+        corridor = [i for i in ahead if lms[i].category != FRONTIER or not behind_a_door(lms[i].xy, doors)]
+        ahead = corridor or ahead
         read = [
             (robot.distance_to(lm.xy), n)
             for lm, n in read_doors(lms, goal.series if goal is not None else None)
@@ -810,6 +817,8 @@ class SymbolicReasoner:
             why = f"I follow {heading.what} and read the door numbers here"
         else:
             lo, hi = heading.span if heading.span is not None else (goal.number - 4, goal.number + 4)
+            if hi - lo < 8:  # a row naming the room itself ("A-320 Reception"): read within 4 of it
+                lo, hi = min(lo, goal.number - 4), max(hi, goal.number + 4)
             w = self.read_window
             if hi - lo > 2 * w and lo <= goal.number <= hi:  # a long range: read only near the goal
                 lo, hi = max(lo, goal.number - w), min(hi, goal.number + w)
