@@ -1,9 +1,9 @@
 """Elevator skill (paper appendix, multi-floor extension).
 
-Press the call button, wait until the door opens (centre depth of the camera over a threshold),
-enter, turn to face the door, ask the person inside for the floor ("Could you press floor N,
-please?"), wait for the door to close and open again, exit, reset the map and landmarks and
-record the new floor.
+Press the call button (out of reach from the stand-off pose: step up to the door, press again),
+wait until the door opens (centre depth of the camera over a threshold), enter, turn to face the
+door, ask the person inside for the floor ("Could you press floor N, please?"), wait for the door
+to close and open again, exit, reset the map and landmarks and record the new floor.
 
 A ride that fails half-way (no door, nobody pressing the floor, a car that never arrives) must
 leave the robot where the tree can go on: if it went into the car, the doors are opened again
@@ -17,6 +17,8 @@ import math
 
 import py_trees
 
+from reasonnav.behaviors import keys
+from reasonnav.behaviors.approach_closer import ApproachCloser
 from reasonnav.behaviors.elevator_moves import (
     EnterElevator,
     ExitElevator,
@@ -42,6 +44,8 @@ from reasonnav.skills.common import approach_with_recovery, head_home
 FLOOR_REQUEST = "Could you press floor {floor}, please?"
 INSIDE_OPEN_DEPTH = 1.3
 """Metres of centre depth above which the door is open, seen from inside the car."""
+CALL_PANEL_DISTANCE = 0.6
+"""Metres in front of the elevator door to stand when the call button was out of reach."""
 
 
 def create_elevator_subtree(config: object) -> py_trees.behaviour.Behaviour:
@@ -92,7 +96,14 @@ def _ride(config: object) -> py_trees.behaviour.Behaviour:
             NeedsRide(),
             approach_with_recovery(config, standoff=config.elevator_standoff, name="Approach elevator"),  # type: ignore[attr-defined]
             head_home(),
-            PressButton(name="Press call", target="call"),
+            # The panel sits beside the door: from the stand-off pose it can be just out of reach
+            # (an approach that stopped within tolerance, short of it); step up to the door and press again.
+            create_recovery(
+                PressButton(name="Press call", target="call"),
+                ApproachCloser(name="Step up to the call panel", landmark_key=keys.LANDMARK, fallback_key=None,
+                               distance=CALL_PANEL_DISTANCE),
+                retries=1,
+            ),
             # Paper: "the robot moves to face the door" - here the head turns to the door's centre.
             py_trees.decorators.FailureIsSuccess(name="Look at door (best effort)",
                                                  child=PointHeadAt(name="Look at door")),

@@ -69,3 +69,21 @@ def test_a_ride_that_fails_before_the_car_is_recorded_with_its_reason() -> None:
         assert h.robot.truth_pose().x < CAR_X_MIN
     finally:
         h.close()
+
+
+def test_a_call_button_out_of_reach_from_the_stand_off_pose_is_pressed_after_stepping_up() -> None:
+    # d21 (development split): the approach stopped 1.2 m from the door, the panel 0.8 m beside it
+    # was 1.53 m away (reach 1.5 m) and the whole ride failed. With a 1.0 m reach, the panel is out
+    # of reach from where the approach stops here (1.08 m) but not from 0.6 m before the door (0.97 m).
+    h = _harness(press_range=1.0)
+    try:
+        h.look(2.0)
+        lift = h.nearest("elevator", (12.0, 1.2), 1.5)
+        assert lift is not None
+        tree = create_elevator_subtree(h.config)
+        assert h.run(tree, max_time=150.0, landmark=lift.id) == Status.SUCCESS
+        presses = [r["pressed"] for r in h.log.of_kind("press") if r["button"] == "call"]
+        assert presses[0] is False and presses[-1] is True
+        assert h.robot.floor() == 2
+    finally:
+        h.close()
