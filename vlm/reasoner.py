@@ -56,6 +56,7 @@ from reasonnav.perception.landmarks import (
     FRONTIER,
     PERSON,
     SIGN,
+    Landmark,
     Snapshot,
 )
 from reasonnav.types import OccupancyGrid, Pose2D
@@ -174,7 +175,7 @@ class PathDistances:
         return float(self.dist[cell])
 
 
-def behind_a_door(xy: tuple[float, float], doors: list, depth: float = 0.2, reach: float = 4.0) -> bool:
+def behind_a_door(xy: tuple[float, float], doors: list[Landmark], depth: float = 0.2, reach: float = 4.0) -> bool:
     """Whether a point lies inside a room: behind a door's plane (away from its face) near it.
 
     A door's ``normal`` is the way its face points (into the corridor); a point more than ``depth``
