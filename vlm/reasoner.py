@@ -200,6 +200,17 @@ def behind_a_door(xy: tuple[float, float], doors: list[Landmark], depth: float =
     return False
 
 
+def _furthest_step(heading: Heading, ahead: list[int], lms: list[Landmark], robot: Pose2D, step: float) -> int:
+    """Of ``ahead``, the one furthest along ``heading`` within ``step`` metres (off the line counts half).
+
+    With none that close, the nearest along the heading.
+    """
+    within = [i for i in ahead if robot.distance_to(lms[i].xy) <= step]
+    if within:
+        return max(within, key=lambda j: (heading.progress(lms[j].xy) - 0.5 * heading.lateral(lms[j].xy), -j))
+    return min(ahead, key=lambda j: (heading.progress(lms[j].xy), j))
+
+
 # ----------------------------------------------------------------------------------------------
 # The reasoner
 # ----------------------------------------------------------------------------------------------
@@ -750,11 +761,7 @@ class SymbolicReasoner:
             ]
             if ahead:
                 used.append(sign)
-                within = [i for i in ahead if robot.distance_to(lms[i].xy) <= self.max_step]
-                if within:
-                    i = max(within, key=lambda j: (heading.progress(lms[j].xy) - 0.5 * heading.lateral(lms[j].xy), -j))
-                else:
-                    i = min(ahead, key=lambda j: (heading.progress(lms[j].xy), j))
+                i = _furthest_step(heading, ahead, lms, robot, self.max_step)
                 return Decision(
                     i,
                     f"{head}; {sign.text}; landmark {i}, a {lms[i].category}, is the furthest step that way. "
@@ -835,9 +842,5 @@ class SymbolicReasoner:
                 return i, why + f"; landmark {i} is the nearest unread door ahead"
         # While reading, short steps (the doors beside the corridor come into view one by one).
         step = self.read_step if reading else self.max_step
-        within = [i for i in ahead if robot.distance_to(lms[i].xy) <= step]
-        if within:
-            i = max(within, key=lambda j: (heading.progress(lms[j].xy) - 0.5 * heading.lateral(lms[j].xy), -j))
-        else:
-            i = min(ahead, key=lambda j: (heading.progress(lms[j].xy), j))
+        i = _furthest_step(heading, ahead, lms, robot, step)
         return i, why + f"; landmark {i}, a {lms[i].category}, is the furthest step along that way"
