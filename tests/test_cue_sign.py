@@ -57,3 +57,18 @@ def test_a_row_naming_the_room_outranks_a_range_holding_it():
     # One row: it is followed, as before.
     lms = [sign(0, 0.0, 0.0, North=["1001-1100"])]
     assert sign_direction(parse_label("1085"), lms, Pose2D(0.0, -1.0))[:2] == (0, "North")
+
+
+def test_signs_read_with_no_text_lower_the_worth_of_unread_ones():
+    from reasonnav.vlm.cues.sign import sign_record, sign_reliability
+
+    poster = sign(0, 0.0, 0.0)  # read: every row empty (a poster taken for a sign)
+    real = sign(1, 10.0, 0.0, North=["3026-3040"])
+    failed = Landmark("sign_2", SIGN, (5.0, 0.0, 1.5), visited=True)  # never read (unreachable)
+    unread = Landmark("sign_u", SIGN, (5.0, 5.0, 1.5))
+    assert sign_record([unread, failed]) == (0, 0) and sign_reliability([unread]) == 1.0
+    assert sign_record([poster, failed, unread]) == (0, 1) and sign_reliability([poster]) == 0.5
+    assert sign_reliability([poster, sign(3, 0.0, 3.0)]) == 1 / 3
+    assert sign_reliability([poster, real]) == 2 / 3
+    (ev,) = [e for e in SignCue().observe(ctx_for([poster, unread])) if e.kind == "unread_sign"]
+    assert ev.informative == {1: 0.9 * 0.5} and ev.data["p"] == 0.5

@@ -407,3 +407,29 @@ def test_with_nothing_left_along_a_sign_the_belief_picks_in_its_direction():
     d = SymbolicReasoner().choose("Room 3027", Snapshot(lms, robot=Pose2D(0.0, -1.0), floor=3))
     assert d.index in (1, 2) and d.rule == "sign", d.reasoning
     assert "in that direction from the sign" in d.reasoning and "sign (trust 0.9" in d.reasoning
+
+
+def _poster(i, x, y):
+    return lm(i, SIGN, x, y, visited=True, directions=empty_directions(), rows={})
+
+
+def test_a_sign_read_with_no_text_shortens_the_detour_to_the_next_one():
+    # Nothing known; an unread sign 7 m away. Fresh, it is read first (within sign_radius 10 m).
+    base = [lm(1, SIGN, 7.0, 0.0), lm(2, FRONTIER, -6.0, 0.0), lm(3, DOOR, 1.0, 1.5)]
+    robot = Pose2D(0.0, 0.0)
+    d = SymbolicReasoner().choose("Room 3037", Snapshot(base, robot=robot, floor=3))
+    assert d.rule == "read_sign" and d.index == 0
+    # One "sign" read here had no text (a poster): only signs within 5 m are worth the detour.
+    d = SymbolicReasoner().choose("Room 3037", Snapshot([_poster(0, -20.0, 0.0), *base], robot=robot, floor=3))
+    assert d.rule != "read_sign" and d.index != 1
+    near = [lm(1, SIGN, 4.0, 0.0), *base[1:]]
+    d = SymbolicReasoner().choose("Room 3037", Snapshot([_poster(0, -20.0, 0.0), *near], robot=robot, floor=3))
+    assert d.rule == "read_sign" and d.index == 1
+    assert "1 of the 1 signs read here showed no text" in d.reasoning and "within 5.0 m" in d.reasoning
+    # A sign read with text restores part of the trust (2/3: within 6.7 m).
+    real = lm(4, SIGN, -20.0, 3.0, visited=True, directions={**empty_directions(), "West": ["3001-3010"]})
+    d = SymbolicReasoner().choose("Room 3037", Snapshot([_poster(0, -20.0, 0.0), real, *base], robot=robot, floor=3))
+    assert d.rule != "read_sign" and d.index != 2  # the 7 m sign is still beyond 6.7 m
+    six = [lm(1, SIGN, 6.0, 0.0), *base[1:]]
+    d = SymbolicReasoner().choose("Room 3037", Snapshot([_poster(0, -20.0, 0.0), real, *six], robot=robot, floor=3))
+    assert d.rule == "read_sign" and d.index == 2

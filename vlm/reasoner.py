@@ -21,7 +21,9 @@ the decision's reasoning lists the cues that moved it.
 3. **Series**: unread doors among read doors of another wing's series are left out.
 4. **Signs** ("follow those directions. This will take precedence"): the sign row listing the goal
    (or naming its department) gives a cone; until a sign has told the way an unread sign nearby is
-   read first; while following one, an unread sign further along is read.
+   read first; while following one, an unread sign further along is read. "Nearby" shrinks with
+   every sign read here that showed no text (a poster taken for a sign) and grows back with every
+   sign that had text.
 5. **Door-number spots** ("following ascending/descending door number patterns ... skip doors"):
    the unvisited door or frontier nearest a predicted spot; a spot already looked at with nothing
    left near it is dropped.
@@ -65,6 +67,7 @@ from reasonnav.vlm.cues import Cue, CueContext, Evidence, Heading, default_cues,
 from reasonnav.vlm.cues.directory import DIRECTORY
 from reasonnav.vlm.cues.gradient import same_wall
 from reasonnav.vlm.cues.note import NoteLeg, note_is_informative, note_spot, parse_note_legs
+from reasonnav.vlm.cues.sign import sign_record, sign_reliability
 from reasonnav.vlm.cues.visited import checked, seen_again
 
 __all__ = [
@@ -272,7 +275,8 @@ class SymbolicReasoner:
 
     Args:
         ask_radius: metres; an unvisited person this close is asked when nothing is known.
-        sign_radius: metres; an unvisited sign this close is read when nothing is known.
+        sign_radius: metres; an unvisited sign this close is read when nothing is known (times the
+            share of signs read here that had text, :func:`~reasonnav.vlm.cues.sign.sign_reliability`).
         sign_cone: half-angle (radians) of the cone around a sign row's direction.
         note_cone: half-angle (radians) of the cone around a note's first direction.
         max_extrapolation: metres; a target predicted farther than this along a corridor's numbering is
@@ -408,6 +412,22 @@ class SymbolicReasoner:
             belief.add(ev)
         return ctx, evidence, belief
 
+    def _sign_reach(self, lms: list[Landmark]) -> tuple[float, str]:
+        """How far the robot turns aside to read an unread sign, and the reasoning's note on it.
+
+        ``sign_radius`` times :func:`~reasonnav.vlm.cues.sign.sign_reliability`: every "sign" read
+        here with no text (a poster the detector took for a sign) shortens the detour an unread one
+        is worth; every sign read with text lengthens it again.
+        """
+        real, empty = sign_record(lms)
+        if not empty:
+            return self.sign_radius, ""
+        reach = self.sign_radius * sign_reliability(lms)
+        return reach, (
+            f" ({empty} of the {real + empty} signs read here showed no text, so I turn aside for one "
+            f"only within {reach:.1f} m)"
+        )
+
     # -- main --------------------------------------------------------------------------------
     def choose(self, target: str, snapshot: Snapshot) -> Decision:
         """Pick an unvisited landmark index of ``snapshot`` for ``target``.
@@ -519,10 +539,10 @@ class SymbolicReasoner:
                 heading = None
                 reasons.append(f"{sign.text} but nothing unvisited lies that way")
 
+        reach, posters = self._sign_reach(lms)
+
         def read_nearby_sign(why: str, ahead_of: Heading | None = None) -> Decision | None:
-            signs = [
-                i for i in unvisited if lms[i].category == SIGN and robot.distance_to(lms[i].xy) <= self.sign_radius
-            ]
+            signs = [i for i in unvisited if lms[i].category == SIGN and robot.distance_to(lms[i].xy) <= reach]
             if ahead_of is not None:
                 signs = [i for i in signs if ahead_of.progress(lms[i].xy) >= 2.0]
             if not signs:
@@ -530,8 +550,8 @@ class SymbolicReasoner:
             i = nearest(signs)
             return Decision(
                 i,
-                f"I am looking for {name} and {why}; landmark {i} is an unvisited directions sign nearby, so I "
-                f"read it to narrow down the region. Chosen landmark: [{i}]",
+                f"I am looking for {name} and {why}; landmark {i} is an unvisited directions sign nearby{posters}, "
+                f"so I read it to narrow down the region. Chosen landmark: [{i}]",
                 "read_sign",
             )
 
@@ -667,6 +687,7 @@ class SymbolicReasoner:
         people = [i for i in ctx.candidates if lms[i].category == PERSON] if ask else []
         cands = list(dict.fromkeys(pool + people))
         trust = {c.name: c.trust for c in self.cues}
+        p_sign = sign_reliability(lms)
         read = [lm for lm, _ in read_doors(lms, goal.series if goal is not None else None)]
         p = belief.probability()
         flat = belief.flatness()
@@ -680,7 +701,7 @@ class SymbolicReasoner:
             lm = lms[i]
             xy = lm.xy
             if lm.category == SIGN:
-                gain, what = trust.get("sign", 0.9) * v.sign, "an unread sign (it can tell the way)"
+                gain, what = trust.get("sign", 0.9) * v.sign * p_sign, "an unread sign (it can tell the way)"
             elif lm.category == PERSON:
                 gain, what = trust.get("note", 0.5) * v.person, "a person to ask"
             elif lm.category == DOOR:
@@ -738,9 +759,10 @@ class SymbolicReasoner:
         )
         heading = sign.heading if sign is not None else None
         rp = heading.progress((robot.x, robot.y)) if heading is not None else 0.0
+        reach, posters = self._sign_reach(lms)
         signs = [
             i for i in unvisited
-            if lms[i].category == SIGN and robot.distance_to(lms[i].xy) <= self.sign_radius
+            if lms[i].category == SIGN and robot.distance_to(lms[i].xy) <= reach
             and (heading is None or heading.progress(lms[i].xy) >= rp - 2.0)
         ]
         if signs:
@@ -748,7 +770,9 @@ class SymbolicReasoner:
             if sign is not None:
                 used.append(sign)
             return Decision(
-                i, f"{head}; landmark {i} is an unread sign nearby that may point to one. Chosen landmark: [{i}]",
+                i,
+                f"{head}; landmark {i} is an unread sign nearby{posters} that may point to one. "
+                f"Chosen landmark: [{i}]",
                 "read_sign",
             )
         if sign is not None and heading is not None:

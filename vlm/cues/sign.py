@@ -3,7 +3,8 @@
 The paper's prompt: "If directions are available in the json, follow those directions. This will
 take precedence". Of the visited signs whose rows list the goal, one that points at another such
 sign is superseded by it (the robot got there by following it); the nearest remaining sign gives
-the direction. Unread signs are informative: reading one narrows the belief.
+the direction. Unread signs are informative: reading one narrows the belief, as far as the signs
+read so far in this building say a detected "sign" is a real one (:func:`sign_reliability`).
 """
 
 from __future__ import annotations
@@ -79,6 +80,36 @@ def sign_direction(
     return min(current, key=lambda h: (robot.distance_to(lms[h[0]].xy), h[0]))
 
 
+def sign_record(lms: list[Landmark]) -> tuple[int, int]:
+    """(signs read with text, signs read with none) among the visited signs of ``lms``.
+
+    A sign read with no text at all was no directions sign: a poster, a notice board or a picture
+    that the detector took for one (the paper's most common false detection). A sign whose skill
+    failed before reading (unreachable) has no ``directions`` and counts as neither.
+    """
+    real = empty = 0
+    for lm in lms:
+        if lm.category != SIGN or not lm.visited or "directions" not in lm.info:
+            continue
+        if any(lm.info.get("directions", {}).values()):
+            real += 1
+        else:
+            empty += 1
+    return real, empty
+
+
+def sign_reliability(lms: list[Landmark]) -> float:
+    """The chance that an unread "sign" here is a real directions sign: ``(real + 1) / (read + 1)``.
+
+    A person who found the last two "signs" to be posters stops walking over to every one. The
+    estimate starts at 1 (nothing read: every sign is worth reading), halves after one sign with no
+    text, and comes back up with every sign that had text (Laplace's rule of succession, with the
+    prior count on the real side so one poster does not outweigh the first real sign).
+    """
+    real, empty = sign_record(lms)
+    return (real + 1.0) / (real + empty + 1.0)
+
+
 def sign_evidence(ctx: CueContext, cue: Cue, hit: tuple[int, str, str], text: str) -> Evidence:
     """Evidence for following row ``hit`` of a sign: a heading and a cone in the belief."""
     sign_i, cardinal, row = hit
@@ -110,7 +141,8 @@ class SignCue(Cue):
             hit = sign_direction(ctx.goal, ctx.lms, ctx.robot)
             if hit is not None:
                 out.append(sign_evidence(ctx, self, hit, f"Sign {hit[0]} lists {hit[2]} to the {hit[1]}"))
-        unread = {i: self.trust for i in ctx.candidates if ctx.lms[i].category == SIGN}
+        p = sign_reliability(ctx.lms)
+        unread = {i: self.trust * p for i in ctx.candidates if ctx.lms[i].category == SIGN}
         if unread:
-            out.append(self.evidence("unread_sign", f"{len(unread)} unread sign(s)", informative=unread))
+            out.append(self.evidence("unread_sign", f"{len(unread)} unread sign(s)", informative=unread, data={"p": p}))
         return out
