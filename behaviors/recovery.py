@@ -3,12 +3,15 @@
 ``create_recovery(main, recovery, retries)`` ticks ``main``; when it fails, ticks ``recovery``
 (spin, back up, wait for the map to update) and tries ``main`` again, at most ``retries`` more
 times. SUCCESS as soon as ``main`` succeeds; FAILURE when the retries are spent (the last
-recovery is skipped, so a failure costs no extra motion).
+recovery is skipped, so a failure costs no extra motion). Every retry is written to the episode
+log as a ``retry`` record (subtree, what failed, the recovery run, the attempt), so the episode's
+``recoveries`` count (``result.json``, the console summary, the bench tables) shows it.
 """
 
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import py_trees
 from py_trees.common import Status
@@ -18,16 +21,27 @@ from reasonnav.behaviors.wait_for import WaitFor
 
 
 class _RecoveryRound(py_trees.behaviour.Behaviour):
-    """Counts attempts so the recovery child is skipped after the last one (internal)."""
+    """Counts attempts so the recovery child is skipped after the last one, and logs each retry (internal)."""
 
-    def __init__(self, name: str, retries: int) -> None:
+    def __init__(self, name: str, retries: int, subtree: str = "", main: str = "", recovery: str = "") -> None:
         super().__init__(name=name)
         self.retries = retries
         self.used = 0
+        self.subtree, self.main, self.recovery = subtree, main, recovery
+        self.log: Any = None
+
+    def setup(self, **kwargs: Any) -> None:
+        """Take the episode log when given."""
+        self.log = kwargs.get("log")
 
     def update(self) -> Status:
         self.used += 1
-        return Status.SUCCESS if self.used <= self.retries else Status.FAILURE
+        if self.used > self.retries:
+            return Status.FAILURE
+        if self.log is not None:
+            self.log.write("retry", subtree=self.subtree, failed=self.main, recovery=self.recovery,
+                           attempt=self.used + 1, retries=self.retries)
+        return Status.SUCCESS
 
 
 def create_recovery(
@@ -45,7 +59,8 @@ def create_recovery(
         The subtree: ``Retry(Selector[main, Sequence[budget left?, recovery, fail]])``.
     """
     name = name or f"{main.name} (recovery)"
-    budget = _RecoveryRound(name="Retries left?", retries=retries)
+    budget = _RecoveryRound(name="Retries left?", retries=retries, subtree=name, main=main.name,
+                            recovery=recovery.name)
     round_ = py_trees.composites.Sequence(
         name="Recover",
         memory=True,

@@ -247,6 +247,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
               f"{ss.get('still_scans', 0)} standing still (estimate kept, not matched), CPU "
               f"{ss['cpu_per_scan_ms']:.2f} ms/scan = {100 * ss['cpu_s'] / max(res.cpu_time, 1e-9):.1f} % "
               "of the episode's CPU")
+    from reasonnav.eplog import format_recoveries
+
+    print(f"recoveries: {format_recoveries(res.recoveries)}")  # skill retries: never hidden
     _recording_lines(res.recording)
     return _backend_verdict(res)
 

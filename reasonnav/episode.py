@@ -28,7 +28,7 @@ from py_trees.common import Status
 
 from reasonnav.behaviors import keys
 from reasonnav.behaviors.update_goal import floor_of_room
-from reasonnav.eplog import EpisodeLog
+from reasonnav.eplog import EpisodeLog, recovery_counts
 from reasonnav.labels import parse_label
 from reasonnav.trees.config import ABLATIONS, TreeConfig
 from reasonnav.vlm.policy import episode_backend_stats
@@ -203,6 +203,8 @@ class EpisodeResult:
         sim_cpu_ratio: robot seconds per CPU second (the speed figure that a loaded machine does not skew).
         slam_stats: the robot's SLAM counters and CPU (:class:`reasonnav.navigation.slam.SlamStats`);
             {} when the pose was raw odometry.
+        recoveries: how often each skill recovery ran (:func:`reasonnav.eplog.recovery_counts`):
+            retried subtrees (a second call press, a re-planned approach) and moved approach poses.
     """
 
     success: bool
@@ -225,6 +227,7 @@ class EpisodeResult:
     cpu_time: float = 0.0
     sim_cpu_ratio: float = 0.0
     slam_stats: dict[str, Any] = field(default_factory=dict)
+    recoveries: dict[str, int] = field(default_factory=dict)
 
 
 class AudioChannelRobot:
@@ -618,6 +621,7 @@ def run_episode(cfg: EpisodeConfig, on_progress: Callable[[str], None] | None = 
         cpu_time=round(cpu, 3),
         sim_cpu_ratio=round(duration / cpu, 3) if cpu > 0 else 0.0,
         slam_stats=sim_robot.slam.stats.to_dict() if getattr(sim_robot, "slam", None) is not None else {},
+        recoveries=recovery_counts(log.records),
     )
     people_log = getattr(getattr(sim_robot, "people", None), "log", [])
     log.write("sim_truth", people=[{k: e.get(k) for k in ("t", "npc", "kind", "goal", "knew", "true", "responded")}
@@ -626,7 +630,7 @@ def run_episode(cfg: EpisodeConfig, on_progress: Callable[[str], None] | None = 
               cpu_time=result.cpu_time, sim_cpu_ratio=result.sim_cpu_ratio, render=result.render_stats,
               decisions=result.decisions, vlm_calls=result.vlm_calls, failure_reason=result.failure_reason,
               wall_time=result.wall_time, goal_room=bb.get(keys.GOAL_ROOM), floor=robot.floor(),
-              backend_stats=backend_stats, slam=result.slam_stats)
+              backend_stats=backend_stats, slam=result.slam_stats, recoveries=result.recoveries)
     result.recording = finish_recording(recorder, cfg.record, success, cfg.out_dir, log)
     log.close()
     robot.close()

@@ -1,7 +1,9 @@
 """The JSONL episode log: one JSON object per line, appended and flushed as things happen.
 
 Record kinds written by the tree and the episode runner: ``episode_start``, ``decision`` (prompt,
-snapshot JSON, map image path, answer, reasoning), ``backend_call``, ``recovery``, ``skill`` (outcome),
+snapshot JSON, map image path, answer, reasoning), ``backend_call``, ``recovery`` (a decision's re-ask
+or fallback), ``retry`` (a skill's recovery round, :func:`reasonnav.behaviors.recovery.create_recovery`),
+``approach_moved``, ``skill`` (outcome),
 ``pose`` (~1 Hz), ``dialogue``, ``attach``, ``leaf_failure``, ``error``, ``floor_change``, ``process``
 (malloc and BLAS thread settings), ``episode_end``. Each record carries ``t`` (robot clock, seconds) and ``kind``.
 """
@@ -103,3 +105,30 @@ def read_log(path: str | Path) -> list[dict[str, Any]]:
         except json.JSONDecodeError:
             continue
     return out
+
+
+def recovery_counts(records: list[dict[str, Any]]) -> dict[str, int]:
+    """How often each skill recovery ran in an episode: ``{subtree: retries}``, by the log's records.
+
+    Every ``retry`` record counts for its subtree (``Press call (recovery)``, ``Approach (recovery)``
+    ...); approach poses moved into seen free space count as ``approach moved``. A decision's
+    re-asks and fallbacks are the backend's own counts, not these.
+    """
+    out: dict[str, int] = {}
+    for r in records:
+        if r.get("kind") == "retry":
+            key = str(r.get("subtree") or r.get("failed") or "retry")
+        elif r.get("kind") == "approach_moved":
+            key = "approach moved"
+        else:
+            continue
+        out[key] = out.get(key, 0) + 1
+    return out
+
+
+def format_recoveries(counts: dict[str, int]) -> str:
+    """``3 (Press call (recovery) 1, approach moved 2)``, or ``0``."""
+    total = sum(counts.values())
+    if not total:
+        return "0"
+    return f"{total} (" + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())) + ")"

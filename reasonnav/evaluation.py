@@ -367,6 +367,8 @@ class EpisodeRecord:
     odometry_noise: str = "default"
     # The episode's time limit (a suite's rule may scale it with the shortest path: scaled_time_limit).
     time_limit: float = PAPER_TIME_LIMIT
+    # Skill recoveries by subtree (reasonnav.eplog.recovery_counts): retries and moved approach poses.
+    recoveries: dict[str, int] = field(default_factory=dict)
 
 
 def _backend_for(ablation: str, backend: str) -> str:
@@ -545,6 +547,7 @@ def run_one(task: Task, ablation: str, backend: str, out_dir: Path, suite_name: 
         slam=task.slam,
         odometry_noise=task.odometry_noise,
         time_limit=float(task.time_limit),
+        recoveries=dict(getattr(res, "recoveries", {}) or {}),
     )
     atomic_write(ep_dir / "result.json", json.dumps(asdict(rec), indent=1))
     error = ep_dir / "error.txt"
@@ -1112,12 +1115,25 @@ def _cost_sum(records: list[EpisodeRecord]) -> float | str:
     return "unknown" if any(c is None for c in costs) else float(sum(c for c in costs if c is not None))
 
 
+def _recoveries_text(rs: list[EpisodeRecord]) -> str:
+    """Skill recoveries over episodes: ``4 in 3 episodes (Press call (recovery) 1, approach moved 3)``."""
+    total: Counter[str] = Counter()
+    for r in rs:
+        total.update(r.recoveries)
+    if not total:
+        return "0"
+    n = sum(1 for r in rs if r.recoveries)
+    kinds = ", ".join(f"{k} {v}" for k, v in sorted(total.items()))
+    return f"{sum(total.values())} in {n} episode{'s' if n != 1 else ''} ({kinds})"
+
+
 def summarise(records: list[EpisodeRecord]) -> list[dict[str, Any]]:
     """One row per ablation: the paper's metrics (failures counted as 900 s and 100 m) and SPL.
 
     Backend columns: tokens in / out, retries, re-asks, fallbacks and how many episodes had any
     (``fallback_episodes``; such episodes did not run on the backend named alone), cost
-    (``unknown`` when a price is unknown).
+    (``unknown`` when a price is unknown). Skill recoveries (``recoveries``, ``recoveries_text``):
+    retried subtrees and moved approach poses, by kind.
     """
     from reasonnav.failures import record_metrics
 
@@ -1159,6 +1175,8 @@ def summarise(records: list[EpisodeRecord]) -> list[dict[str, Any]]:
                 "fallback_episodes": sum(1 for r in rs if r.fallbacks),
                 "fallbacks_text": (f"{sum(r.fallbacks for r in rs)} in {sum(1 for r in rs if r.fallbacks)} of {n} "
                                    "episodes (!)") if any(r.fallbacks for r in rs) else "0",
+                "recoveries": sum(sum(r.recoveries.values()) for r in rs),
+                "recoveries_text": _recoveries_text(rs),
                 "cost_usd": _cost_sum(rs),
                 "latency": ",".join(sorted({r.latency_model for r in rs})),
                 "pose_error_m": sum(pose_errs) / len(pose_errs) if pose_errs else "-",
@@ -1214,6 +1232,7 @@ MAIN_COLUMNS = [
     ("retries", "Retries", "d"),
     ("reasks", "Re-asks", "d"),
     ("fallbacks_text", "Fallbacks", ""),
+    ("recoveries_text", "Skill recoveries", ""),
     ("cost_usd", "Cost ($)", ".2f"),
     ("latency", "Latency", ""),
     ("pose_error_m", "Max pose error (m)", ".2f"),

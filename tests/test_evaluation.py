@@ -68,6 +68,26 @@ def test_summary_counts_failures_as_paper_penalties() -> None:
     assert row["spl"] == pytest.approx((10.0 / 20.0 + 0.0) / 2)
 
 
+def test_skill_recoveries_are_counted_by_kind_in_the_summary_and_the_table() -> None:
+    a = _rec("a", "full", True, 100.0, 20.0)
+    a.recoveries = {"Press call (recovery)": 1, "approach moved": 2}
+    b = _rec("b", "full", True, 100.0, 20.0)
+    b.recoveries = {"approach moved": 1}
+    (row,) = summarise([a, b, _rec("c", "full", True, 100.0, 20.0)])
+    assert row["recoveries"] == 4
+    assert row["recoveries_text"] == "4 in 2 episodes (Press call (recovery) 1, approach moved 3)"
+    (none,) = summarise([_rec("c", "full", True, 100.0, 20.0)])
+    assert none["recoveries"] == 0 and none["recoveries_text"] == "0"
+    from reasonnav.evaluation import MAIN_COLUMNS
+
+    md = markdown_table([row], MAIN_COLUMNS)
+    assert "Skill recoveries" in md and "Press call (recovery) 1" in md
+    # result.json keeps them; an older result.json without the field still loads.
+    assert asdict(a)["recoveries"] == {"Press call (recovery)": 1, "approach moved": 2}
+    old = {k: v for k, v in asdict(b).items() if k != "recoveries"}
+    assert EpisodeRecord(**old).recoveries == {}
+
+
 def test_failure_table_percentages() -> None:
     recs = [
         _rec("a", "full", False, 900, 100, causes=["timeout", "detection missed"]),
@@ -155,6 +175,9 @@ def test_small_suite_end_to_end(tmp_path: Path) -> None:
     assert "Success Rate" in paths["markdown"].read_text()
     assert paths["success_png"].exists()
     assert (out / "full" / "ok" / "result.json").exists()
+    saved = json.loads((out / "full" / "ok" / "result.json").read_text())
+    assert isinstance(saved["recoveries"], dict)  # skill retries, by subtree (empty when none ran)
+    assert "Skill recoveries" in paths["markdown"].read_text()
 
 
 def test_ray_executor_runs_episodes_on_a_local_ray_instance(tmp_path: Path) -> None:

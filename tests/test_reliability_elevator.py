@@ -12,6 +12,7 @@ from py_trees.common import Status
 
 from reasonnav.behaviors import keys
 from reasonnav.behaviors.elevator_moves import IN_CAR
+from reasonnav.eplog import recovery_counts
 from reasonnav.skills.elevator import create_elevator_subtree
 from reasonnav.trees.config import TreeConfig
 from reasonnav.trees.harness import SimHarness
@@ -85,5 +86,7 @@ def test_a_call_button_out_of_reach_from_the_stand_off_pose_is_pressed_after_ste
         presses = [r["pressed"] for r in h.log.of_kind("press") if r["button"] == "call"]
         assert presses[0] is False and presses[-1] is True
         assert h.robot.floor() == 2
+        # The second press is a counted recovery (result.json, the console, the bench tables).
+        assert recovery_counts(h.log.records).get("Press call (recovery)") == 1
     finally:
         h.close()
