@@ -387,7 +387,7 @@ def write_report(run_dir: str | Path, out: str | Path | None = None, world: str 
         ["failure cause", _esc(", ".join(causes)) if causes else ("-" if success else _esc(reason))],
     ]
     n_fallback = sum(1 for v in views if v.source.startswith("fallback"))
-    n_recov = sum(1 for r in records if r.get("kind") == "recovery")
+    n_recov = sum(1 for r in records if r.get("kind") in ("recovery", "retry"))
     n_moved = sum(1 for r in records if r.get("kind") == "approach_moved")
     facts.append(["recoveries / fallbacks", f"{n_recov} recovery records, {n_fallback} decision(s) by fallback, "
                   f"{n_moved} approach pose(s) moved to seen free space"])
@@ -459,11 +459,15 @@ def write_report(run_dir: str | Path, out: str | Path | None = None, world: str 
         out_parts.append("<h2>Dialogue</h2>" + _table(
             [[f"{float(r.get('t', 0)):.1f}", _esc(r.get("speaker")), _esc(r.get("text") or "(no answer)")]
              for r in talk], ["t (s)", "who", "said"]))
-    problems = [r for r in records if r.get("kind") in ("recovery", "error", "leaf_failure", "approach_moved")]
+    problems = [r for r in records
+                if r.get("kind") in ("recovery", "retry", "error", "leaf_failure", "approach_moved")]
     out_parts.append(f"<h2>Recoveries and errors ({len(problems)})</h2>")
-    out_parts.append(_table([[f"{float(r.get('t', 0)):.1f}", _esc(r.get("kind")), _esc(r.get("leaf", "")),
-                              _esc(r.get("problem") or r.get("error") or r.get("reason") or "")
-                              + (f" → {_esc(r.get('used'))}" if r.get("used") else "")] for r in problems],
+    out_parts.append(_table([[f"{float(r.get('t', 0)):.1f}", _esc(r.get("kind")),
+                              _esc(r.get("leaf") or r.get("subtree") or ""),
+                              _esc(r.get("problem") or r.get("error") or r.get("reason")
+                                   or (f"{r.get('failed')} failed" if r.get("kind") == "retry" else ""))
+                              + (f" → {_esc(r.get('used') or r.get('recovery'))}"
+                                 if r.get("used") or r.get("recovery") else "")] for r in problems],
                             ["t (s)", "kind", "leaf", "what"]) if problems else "<p>none</p>")
     out_parts.append("<p style='color:#777;font-size:.85em'>Written by <code>reasonnav report</code> from "
                      "episode.jsonl.</p></body></html>")

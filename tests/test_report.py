@@ -86,6 +86,8 @@ def _judged_log(tmp_path: Path) -> Path:
         {"t": 5.5, "kind": "approach_moved", "leaf": "Approach door", "landmark": "door_9",
          "planned": {"x": 9.9, "y": 1.2, "yaw": 3.14}, "goal": {"x": 8.6, "y": 1.2, "yaw": 3.14},
          "reason": "the stand-off pose is not in free space the robot has seen, or a wall is between"},
+        {"t": 5.8, "kind": "retry", "subtree": "Press call (recovery)", "failed": "Press call",
+         "recovery": "Step up to the call panel", "attempt": 2, "retries": 1},
         {"t": 6.0, "kind": "decision", "n": 1, "index": 3, "landmark": "door_9", "category": "door",
          "position": xy(away), "reasoning": "closest landmark", "backend": "closest", "image": None,
          "source": "fallback:closest", "error": "timeout"},
@@ -111,6 +113,8 @@ def test_first_wrong_decision_is_named_and_linked(tmp_path: Path) -> None:
     assert "sign rows: East: 3025-3041 Exam" in text
     assert "1 approach pose(s) moved to seen free space" in text
     assert "approach_moved" in text and "not in free space the robot has seen" in text
+    assert "2 recovery records" in text  # the decision's fallback and the skill's retry
+    assert "Press call failed → Step up to the call panel" in text
 
 
 def test_report_command_errors_are_one_line(tmp_path: Path) -> None:
