@@ -48,3 +48,61 @@ def test_doors_across_the_corridor_or_of_another_series_are_not_paired():
     assert GradientCue().observe(ctx_for([a, b], "Room 3011", Pose2D(1.0, 1.0))) == []
     lms = [door(0, 0.0, 2.0, "A101"), door(1, 4.0, 2.0, "A103")]
     assert GradientCue().observe(ctx_for(lms, "B111", Pose2D(2.0, 1.0))) == []
+
+
+def _corridor_grid(end_x: float | None, seen_to: float):
+    """An East-West corridor y in [0, 2.4] (walls at y < 0 and y > 2.4), mapped free up to x = seen_to
+    (unknown beyond), closed by a wall at x = end_x when given."""
+    import numpy as np
+
+    from reasonnav.types import OccupancyGrid
+
+    res = 0.1
+    data = np.full((60, 500), -1, np.int8)  # y from -1.5 to 4.5, x from -5 to 45
+    origin = (-5.0, -1.5)
+
+    def cells(x0, x1, y0, y1):
+        c0, c1 = int((x0 - origin[0]) / res), int((x1 - origin[0]) / res)
+        r0, r1 = int((y0 - origin[1]) / res), int((y1 - origin[1]) / res)
+        return slice(max(r0, 0), r1), slice(max(c0, 0), c1)
+
+    data[cells(-5.0, seen_to, 0.0, 2.4)] = 0
+    data[cells(-5.0, seen_to, -0.3, 0.0)] = 100
+    data[cells(-5.0, seen_to, 2.4, 2.7)] = 100
+    if end_x is not None:
+        data[cells(end_x, end_x + 0.3, -0.3, 2.7)] = 100
+    return OccupancyGrid(data=data, resolution=res, origin=origin)
+
+
+def test_a_spot_beyond_the_mapped_end_of_the_corridor_is_not_given():
+    from reasonnav.vlm.cues.gradient import corridor_ends_before
+
+    # Doors on the north wall (y = 2.4) facing South into the corridor: 3001 at x=0, 3003 at x=4,
+    # 0.5 numbers per metre, so 3011 "should be" at x = 20; 3005 at x = 8.
+    lms = [door(0, 0.0, 2.4, "3001"), door(1, 4.0, 2.4, "3003")]
+    robot = Pose2D(6.0, 1.2)
+
+    def spots(grid, target):
+        ctx = CueContext(target, parse_label(target), lms, robot, 3, 3, grid,
+                         lambda xy: math.hypot(xy[0] - robot.x, xy[1] - robot.y), [])
+        return [e.spot for e in GradientCue().observe(ctx) if e.kind == "spot"]
+
+    closed = _corridor_grid(end_x=12.0, seen_to=12.0)  # the corridor ends in a wall at x = 12
+    assert corridor_ends_before(closed, lms[1], (20.0, 2.4))
+    assert spots(closed, "Room 3011") == []  # the numbers cannot run on along this wall to x = 20
+    assert len(spots(closed, "Room 3005")) == 1  # x = 8 lies before the end wall
+    # Unknown beyond x = 10 (the map does not know yet): the spot stands.
+    assert len(spots(_corridor_grid(end_x=None, seen_to=10.0), "Room 3011")) == 1
+    # A long corridor mapped free past the spot: it stands.
+    assert len(spots(_corridor_grid(end_x=None, seen_to=40.0), "Room 3011")) == 1
+    # No map: it stands (nothing says otherwise).
+    assert len(spots(None, "Room 3011")) == 1
+
+
+def test_one_blocked_line_is_a_person_not_the_corridors_end():
+    from reasonnav.vlm.cues.gradient import corridor_ends_before
+
+    grid = _corridor_grid(end_x=None, seen_to=40.0)
+    r, c = grid.world_to_cell(10.0, 1.4)  # a person-sized blob on the middle line, 1.4 m from the wall
+    grid.data[r - 2:r + 3, c - 2:c + 3] = 100
+    assert not corridor_ends_before(grid, door(1, 4.0, 2.4, "3003"), (20.0, 2.4))

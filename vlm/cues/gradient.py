@@ -6,7 +6,10 @@ where the goal should be is extrapolated (kind ``spot``, at most ``max_extrapola
 the way along the wall that the numbers move towards the goal's is a direction to follow (kind
 ``numbering``) however far it is. Doors with the goal's parity are paired first (odd and even
 numbers are often on opposite sides of a corridor); doors facing each other across a corridor
-are never paired (their "gradient" points across it).
+are never paired (their "gradient" points across it). A spot beyond the end of the corridor the
+doors face (a wall the robot's map shows across it before the spot, :func:`corridor_ends_before`)
+is not given: the run of numbers cannot go on along that wall there (it turns back along the
+other side, as in a U, or round a corner).
 """
 
 from __future__ import annotations
@@ -15,7 +18,7 @@ import math
 
 from reasonnav.labels import RoomLabel
 from reasonnav.perception.landmarks import Landmark
-from reasonnav.types import Pose2D, wrap_angle
+from reasonnav.types import OccupancyGrid, Pose2D, wrap_angle
 from reasonnav.vlm.cues import (
     Cue,
     CueContext,
@@ -40,6 +43,57 @@ def same_wall(a: Landmark, b: Landmark, max_offset: float = 1.0) -> bool:
         return False
     dx, dy = b.xy[0] - a.xy[0], b.xy[1] - a.xy[1]
     return abs(dx * math.cos(a.normal) + dy * math.sin(a.normal)) <= max_offset
+
+
+def _ray_ends_in_wall(grid: OccupancyGrid, start: tuple[float, float], end: tuple[float, float],
+                      free_before: float) -> bool:
+    """Whether the straight line start -> end meets an occupied cell with only free cells before it.
+
+    The first ``free_before`` metres may hold anything (the door's recess); after that, the first
+    cell that is not free decides: occupied means a mapped wall, unknown (or the grid's edge) means
+    the map does not know.
+    """
+    length = math.dist(start, end)
+    step = grid.resolution / 2.0
+    rows, cols = grid.data.shape
+    for k in range(1, int(length / step) + 1):
+        t = k * step
+        x = start[0] + (end[0] - start[0]) * t / length
+        y = start[1] + (end[1] - start[1]) * t / length
+        r, c = grid.world_to_cell(x, y)
+        if not (0 <= r < rows and 0 <= c < cols):
+            return False
+        v = int(grid.data[r, c])
+        if 0 <= v < grid.FREE_THRESHOLD or t < free_before:
+            continue
+        return v >= grid.OCCUPIED_THRESHOLD
+    return False
+
+
+def corridor_ends_before(grid: OccupancyGrid | None, door: Landmark, spot: tuple[float, float],
+                         offset: float = 1.0, half_width: float = 0.4) -> bool:
+    """Whether the robot's map shows the corridor in front of ``door`` ending before ``spot``.
+
+    Three lines parallel to the line door -> spot, ``offset`` metres into the corridor in front
+    of the door (along its normal) and ``half_width`` either side of that, must each run through
+    mapped free space into a mapped wall before reaching the spot's level. One line blocked is a
+    person or a pillar; all three, the end of the corridor. Without a map or a door normal, or
+    with unknown space first, the answer is False (the map does not say).
+    """
+    if grid is None or door.normal is None:
+        return False
+    dx, dy = spot[0] - door.xy[0], spot[1] - door.xy[1]
+    length = math.hypot(dx, dy)
+    if length < 2.0:
+        return False
+    nx, ny = math.cos(door.normal), math.sin(door.normal)
+    px, py = -dy / length, dx / length  # across the corridor
+    for lateral in (-half_width, 0.0, half_width):
+        ox = door.xy[0] + nx * offset + px * lateral
+        oy = door.xy[1] + ny * offset + py * lateral
+        if not _ray_ends_in_wall(grid, (ox, oy), (ox + dx, oy + dy), free_before=1.0):
+            return False
+    return True
 
 
 @register_cue
@@ -79,7 +133,7 @@ class GradientCue(Cue):
         if ctx.goal is None:
             return []
         out = []
-        for (px, py), (a, b), grad in self.spots(ctx.goal, ctx.lms, ctx.robot):
+        for (px, py), (a, b), grad in self.spots(ctx.goal, ctx.lms, ctx.robot, grid=ctx.grid):
             out.append(
                 self.evidence(
                     "spot",
@@ -124,12 +178,14 @@ class GradientCue(Cue):
         return partner, pn, grad
 
     def spots(
-        self, goal: RoomLabel, lms: list[Landmark], robot: Pose2D, max_anchors: int = 3
+        self, goal: RoomLabel, lms: list[Landmark], robot: Pose2D, max_anchors: int = 3,
+        grid: OccupancyGrid | None = None,
     ) -> list[tuple[tuple[float, float], tuple[str, str], float]]:
         """Predicted goal spots from pairs of read doors near the robot, best first.
 
         An anchor is a numbered door near the robot (nearest first), paired by :meth:`wall_pair`.
-        A pair that puts the goal more than ``max_extrapolation`` metres away gives no spot.
+        A pair that puts the goal more than ``max_extrapolation`` metres away gives no spot, nor one
+        beyond the end of the anchor's corridor on ``grid`` (:func:`corridor_ends_before`).
         """
         doors = read_doors(lms, goal.series)
         spots: list[tuple[tuple[float, float], tuple[str, str], float]] = []
@@ -152,7 +208,10 @@ class GradientCue(Cue):
                 along = (goal.number - an.number) / grad
                 if abs(along) > self.max_extrapolation:
                     continue  # the goal is not along this corridor's numbering
-                spots.append(((anchor.xy[0] + ux * along, anchor.xy[1] + uy * along), (str(an), str(pn)), grad))
+                spot = (anchor.xy[0] + ux * along, anchor.xy[1] + uy * along)
+                if corridor_ends_before(grid, anchor, spot):
+                    continue  # a wall first: the numbers turn back along the other side or round a corner
+                spots.append((spot, (str(an), str(pn)), grad))
         return spots
 
     def heading(self, goal: RoomLabel, lms: list[Landmark], robot: Pose2D) -> Heading | None:
