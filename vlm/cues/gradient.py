@@ -16,6 +16,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from reasonnav.labels import RoomLabel
 from reasonnav.perception.landmarks import Landmark
 from reasonnav.types import OccupancyGrid, Pose2D, wrap_angle
@@ -45,40 +47,16 @@ def same_wall(a: Landmark, b: Landmark, max_offset: float = 1.0) -> bool:
     return abs(dx * math.cos(a.normal) + dy * math.sin(a.normal)) <= max_offset
 
 
-def _ray_ends_in_wall(grid: OccupancyGrid, start: tuple[float, float], end: tuple[float, float],
-                      free_before: float) -> bool:
-    """Whether the straight line start -> end meets an occupied cell with only free cells before it.
-
-    The first ``free_before`` metres may hold anything (the door's recess); after that, the first
-    cell that is not free decides: occupied means a mapped wall, unknown (or the grid's edge) means
-    the map does not know.
-    """
-    length = math.dist(start, end)
-    step = grid.resolution / 2.0
-    rows, cols = grid.data.shape
-    for k in range(1, int(length / step) + 1):
-        t = k * step
-        x = start[0] + (end[0] - start[0]) * t / length
-        y = start[1] + (end[1] - start[1]) * t / length
-        r, c = grid.world_to_cell(x, y)
-        if not (0 <= r < rows and 0 <= c < cols):
-            return False
-        v = int(grid.data[r, c])
-        if 0 <= v < grid.FREE_THRESHOLD or t < free_before:
-            continue
-        return v >= grid.OCCUPIED_THRESHOLD
-    return False
-
-
 def corridor_ends_before(grid: OccupancyGrid | None, door: Landmark, spot: tuple[float, float],
-                         offset: float = 1.0, half_width: float = 0.4) -> bool:
+                         offset: float = 1.2, half_width: float = 0.8, step: float = 0.1) -> bool:
     """Whether the robot's map shows the corridor in front of ``door`` ending before ``spot``.
 
-    Three lines parallel to the line door -> spot, ``offset`` metres into the corridor in front
-    of the door (along its normal) and ``half_width`` either side of that, must each run through
-    mapped free space into a mapped wall before reaching the spot's level. One line blocked is a
-    person or a pillar; all three, the end of the corridor. Without a map or a door normal, or
-    with unknown space first, the answer is False (the map does not say).
+    Walks the line parallel to door -> spot, ``offset`` metres into the corridor in front of the
+    door (along its normal), looking at the cells within ``half_width`` either side of it at each
+    step. While any of them is mapped free the corridor goes on; the first step with none free
+    decides: a mapped wall there (occupied cells) is the corridor's end, nothing but unknown space
+    means the map does not know yet. A person in the corridor leaves free cells beside them, so
+    only a wall across it ends it. Without a map or a door normal the answer is False.
     """
     if grid is None or door.normal is None:
         return False
@@ -86,14 +64,25 @@ def corridor_ends_before(grid: OccupancyGrid | None, door: Landmark, spot: tuple
     length = math.hypot(dx, dy)
     if length < 2.0:
         return False
-    nx, ny = math.cos(door.normal), math.sin(door.normal)
-    px, py = -dy / length, dx / length  # across the corridor
-    for lateral in (-half_width, 0.0, half_width):
-        ox = door.xy[0] + nx * offset + px * lateral
-        oy = door.xy[1] + ny * offset + py * lateral
-        if not _ray_ends_in_wall(grid, (ox, oy), (ox + dx, oy + dy), free_before=1.0):
+    ux, uy = dx / length, dy / length
+    px, py = -uy, ux  # across the corridor
+    ox = door.xy[0] + math.cos(door.normal) * offset
+    oy = door.xy[1] + math.sin(door.normal) * offset
+    lateral = np.arange(-half_width, half_width + 1e-9, grid.resolution)
+    rows, cols = grid.data.shape
+    for t in np.arange(1.0, length, step):  # the first metre is the door's recess
+        xs = ox + ux * t + px * lateral
+        ys = oy + uy * t + py * lateral
+        c = np.floor((xs - grid.origin[0]) / grid.resolution).astype(int)
+        r = np.floor((ys - grid.origin[1]) / grid.resolution).astype(int)
+        ok = (r >= 0) & (r < rows) & (c >= 0) & (c < cols)
+        if not ok.any():
             return False
-    return True
+        v = grid.data[r[ok], c[ok]].astype(int)
+        if ((v >= 0) & (v < grid.FREE_THRESHOLD)).any():
+            continue
+        return bool((v >= grid.OCCUPIED_THRESHOLD).any())
+    return False
 
 
 @register_cue
@@ -234,8 +223,6 @@ class GradientCue(Cue):
 
 def _ahead_field(heading: Heading, band: float = 6.0):
     """+1 ahead of the origin within ``band`` metres of the line, -1 behind it."""
-    import numpy as np
-
     c, s = math.cos(heading.yaw), math.sin(heading.yaw)
 
     def f(xs, ys):
