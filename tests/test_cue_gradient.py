@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from reasonnav.labels import parse_label
 from reasonnav.perception.landmarks import DOOR, Landmark
 from reasonnav.types import Pose2D
@@ -106,3 +108,14 @@ def test_one_blocked_line_is_a_person_not_the_corridors_end():
     r, c = grid.world_to_cell(10.0, 1.4)  # a person-sized blob on the middle line, 1.4 m from the wall
     grid.data[r - 2:r + 3, c - 2:c + 3] = 100
     assert not corridor_ends_before(grid, door(1, 4.0, 2.4, "3003"), (20.0, 2.4))
+
+
+def test_a_wall_one_cell_thick_ends_the_corridor_whatever_the_walk_s_phase():
+    from reasonnav.vlm.cues.gradient import corridor_ends_before
+
+    grid = _corridor_grid(end_x=None, seen_to=12.0)
+    r0, c = grid.world_to_cell(12.0, 0.0)
+    grid.data[:, c] = np.where(grid.data[:, c] >= 0, 100, grid.data[:, c])  # a 0.1 m wall at x = 12
+    grid.data[r0:r0 + 24, c] = 100
+    for x0 in (3.93, 3.97, 4.0, 4.02, 4.05):  # door positions a little off: the walk's steps shift
+        assert corridor_ends_before(grid, door(1, x0, 2.4, "3003"), (20.0, 2.4)), x0

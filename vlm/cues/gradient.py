@@ -48,15 +48,16 @@ def same_wall(a: Landmark, b: Landmark, max_offset: float = 1.0) -> bool:
 
 
 def corridor_ends_before(grid: OccupancyGrid | None, door: Landmark, spot: tuple[float, float],
-                         offset: float = 1.2, half_width: float = 0.8, step: float = 0.1) -> bool:
+                         offset: float = 1.2, half_width: float = 0.8) -> bool:
     """Whether the robot's map shows the corridor in front of ``door`` ending before ``spot``.
 
     Walks the line parallel to door -> spot, ``offset`` metres into the corridor in front of the
-    door (along its normal), looking at the cells within ``half_width`` either side of it at each
-    step. While any of them is mapped free the corridor goes on; the first step with none free
-    decides: a mapped wall there (occupied cells) is the corridor's end, nothing but unknown space
-    means the map does not know yet. A person in the corridor leaves free cells beside them, so
-    only a wall across it ends it. Without a map or a door normal the answer is False.
+    door (along its normal), in steps of half a cell, looking at the cells within ``half_width``
+    either side of it. While any of them is mapped free the corridor goes on; the first step with
+    none free decides: a mapped wall there or half a cell before (occupied cells) is the
+    corridor's end, nothing but unknown space means the map does not know yet. A person in the
+    corridor leaves free cells beside them, so only a wall across it ends it. Without a map or a
+    door normal the answer is False.
     """
     if grid is None or door.normal is None:
         return False
@@ -68,21 +69,21 @@ def corridor_ends_before(grid: OccupancyGrid | None, door: Landmark, spot: tuple
     px, py = -uy, ux  # across the corridor
     ox = door.xy[0] + math.cos(door.normal) * offset
     oy = door.xy[1] + math.sin(door.normal) * offset
-    lateral = np.arange(-half_width, half_width + 1e-9, grid.resolution)
+    res = grid.resolution
+    ts = np.arange(1.0, length, res / 2.0)[:, None]  # the first metre is the door's recess
+    lat = np.arange(-half_width, half_width + 1e-9, res)[None, :]
+    c = np.floor((ox + ux * ts + px * lat - grid.origin[0]) / res).astype(int)
+    r = np.floor((oy + uy * ts + py * lat - grid.origin[1]) / res).astype(int)
     rows, cols = grid.data.shape
-    for t in np.arange(1.0, length, step):  # the first metre is the door's recess
-        xs = ox + ux * t + px * lateral
-        ys = oy + uy * t + py * lateral
-        c = np.floor((xs - grid.origin[0]) / grid.resolution).astype(int)
-        r = np.floor((ys - grid.origin[1]) / grid.resolution).astype(int)
-        ok = (r >= 0) & (r < rows) & (c >= 0) & (c < cols)
-        if not ok.any():
-            return False
-        v = grid.data[r[ok], c[ok]].astype(int)
-        if ((v >= 0) & (v < grid.FREE_THRESHOLD)).any():
-            continue
-        return bool((v >= grid.OCCUPIED_THRESHOLD).any())
-    return False
+    inside = (r >= 0) & (r < rows) & (c >= 0) & (c < cols)
+    v = np.full(r.shape, -1, dtype=int)
+    v[inside] = grid.data[r[inside], c[inside]]
+    free = ((v >= 0) & (v < grid.FREE_THRESHOLD)).any(axis=1)
+    if free.all():
+        return False
+    k = int(np.argmin(free))  # the first step with no free cell across the band
+    occupied = (v[max(k - 1, 0): k + 1] >= grid.OCCUPIED_THRESHOLD).any()
+    return bool(occupied)
 
 
 @register_cue
