@@ -52,15 +52,14 @@ def test_doors_across_the_corridor_or_of_another_series_are_not_paired():
     assert GradientCue().observe(ctx_for(lms, "B111", Pose2D(2.0, 1.0))) == []
 
 
-def _corridor_grid(end_x: float | None, seen_to: float):
+def _corridor_grid(end_x: float | None, seen_to: float, res: float = 0.1):
     """An East-West corridor y in [0, 2.4] (walls at y < 0 and y > 2.4), mapped free up to x = seen_to
     (unknown beyond), closed by a wall at x = end_x when given."""
     import numpy as np
 
     from reasonnav.types import OccupancyGrid
 
-    res = 0.1
-    data = np.full((60, 500), -1, np.int8)  # y from -1.5 to 4.5, x from -5 to 45
+    data = np.full((int(6.0 / res), int(50.0 / res)), -1, np.int8)  # y from -1.5 to 4.5, x from -5 to 45
     origin = (-5.0, -1.5)
 
     def cells(x0, x1, y0, y1):
@@ -113,9 +112,8 @@ def test_one_blocked_line_is_a_person_not_the_corridors_end():
 def test_a_wall_one_cell_thick_ends_the_corridor_whatever_the_walk_s_phase():
     from reasonnav.vlm.cues.gradient import corridor_ends_before
 
-    grid = _corridor_grid(end_x=None, seen_to=12.0)
+    grid = _corridor_grid(end_x=None, seen_to=12.0, res=0.05)  # the robot's map is 5 cm
     r0, c = grid.world_to_cell(12.0, 0.0)
-    grid.data[:, c] = np.where(grid.data[:, c] >= 0, 100, grid.data[:, c])  # a 0.1 m wall at x = 12
-    grid.data[r0:r0 + 24, c] = 100
+    grid.data[r0:r0 + 48, c] = 100  # a wall one cell (5 cm) thick across the corridor at x = 12
     for x0 in (3.93, 3.97, 4.0, 4.02, 4.05):  # door positions a little off: the walk's steps shift
         assert corridor_ends_before(grid, door(1, x0, 2.4, "3003"), (20.0, 2.4)), x0
