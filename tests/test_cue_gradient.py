@@ -55,7 +55,6 @@ def test_doors_across_the_corridor_or_of_another_series_are_not_paired():
 def _corridor_grid(end_x: float | None, seen_to: float, res: float = 0.1):
     """An East-West corridor y in [0, 2.4] (walls at y < 0 and y > 2.4), mapped free up to x = seen_to
     (unknown beyond), closed by a wall at x = end_x when given."""
-    import numpy as np
 
     from reasonnav.types import OccupancyGrid
 

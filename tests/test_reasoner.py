@@ -433,3 +433,20 @@ def test_a_sign_read_with_no_text_shortens_the_detour_to_the_next_one():
     six = [lm(1, SIGN, 6.0, 0.0), *base[1:]]
     d = SymbolicReasoner().choose("Room 3037", Snapshot([_poster(0, -20.0, 0.0), real, *six], robot=robot, floor=3))
     assert d.rule == "read_sign" and d.index == 2
+
+
+def test_turning_into_a_wing_the_doors_of_the_corridor_left_behind_do_not_say_skip():
+    # A sign at the wing's mouth lists 3005-3016 North; the last door read is 3021, 7 m away in
+    # the spine (across the sign's line). It says nothing about where the wing's numbering is, so
+    # the wing's first door is read, not skipped past (h13, paper preset: 3005-3010 were skipped
+    # on the way up the wing and the robot came back for 3009 from 3016 at its far end).
+    sign = lm(0, SIGN, 0.0, 0.0, visited=True, directions={**empty_directions(), "North": ["3005-3016 Consultation"]})
+    spine = lm(1, DOOR, 7.0, -1.2, visited=True, label="3021")
+    wing = [lm(2, DOOR, -1.2, 4.0), lm(3, DOOR, 1.2, 6.0), lm(4, FRONTIER, 0.0, 11.0)]
+    d = SymbolicReasoner().choose("Room 3009", Snapshot([sign, spine, *wing], robot=Pose2D(0.0, 1.0), floor=3))
+    assert d.rule == "sign" and d.index == 2, d.reasoning
+    assert "skip" not in d.reasoning
+    # A door of the wing itself outside the range still says skip.
+    inwing = lm(5, DOOR, 1.2, 2.0, visited=True, label="3021")
+    d = SymbolicReasoner().choose("Room 3009", Snapshot([sign, inwing, *wing], robot=Pose2D(0.0, 1.0), floor=3))
+    assert "skip the doors here" in d.reasoning

@@ -817,10 +817,10 @@ class SymbolicReasoner:
         """The next door or frontier along a direction, or None when nothing lies ahead in it.
 
         Candidates are doors and frontiers ahead of the robot within ``corridor_band`` metres of the
-        line from the direction's origin. With no door read within ``recalibrate`` metres, or the
-        nearest one read inside the goal's range, the nearest door ahead is read; otherwise (the
-        numbers say the goal is further on) the robot skips to the candidate that makes the most
-        progress within ``max_step`` metres.
+        line from the direction's origin. With no door of that corridor (within ``corridor_band``
+        of the line) read within ``recalibrate`` metres, or the nearest one read inside the goal's
+        range, the nearest door ahead is read; otherwise (the numbers say the goal is further on)
+        the robot skips to the candidate that makes the most progress within ``max_step`` metres.
         """
         lms, robot, goal, dist = ctx.lms, ctx.robot, ctx.goal, ctx.dist
         rp = heading.progress((robot.x, robot.y))
@@ -838,10 +838,12 @@ class SymbolicReasoner:
         doors = [lm for lm in lms if lm.category == DOOR and lm.normal is not None]
         corridor = [i for i in ahead if lms[i].category != FRONTIER or not behind_a_door(lms[i].xy, doors)]
         ahead = corridor or ahead
+        # Where the robot is in the numbering is told by the doors of the corridor it follows, not by
+        # those of the corridor it has just left (a door of the spine says nothing about the wing).
         read = [
             (robot.distance_to(lm.xy), n)
             for lm, n in read_doors(lms, goal.series if goal is not None else None)
-            if robot.distance_to(lm.xy) <= self.recalibrate
+            if robot.distance_to(lm.xy) <= self.recalibrate and heading.lateral(lm.xy) <= self.corridor_band
         ]
         last = min(read, key=lambda t: t[0])[1] if read else None
         if last is None or goal is None:
