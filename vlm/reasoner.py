@@ -33,8 +33,10 @@ the decision's reasoning lists the cues that moved it.
 8. **Following a direction** along the corridor: read a door to see where the numbering is; while
    the numbers are outside the goal's range (the sign row's, or within 4 of the goal, also for a
    row naming the room itself; a row's range longer than 17 numbers only within 8 of the goal),
-   skip ahead up to 12 m; inside the range, read the doors one by one. The steps stay in the
-   corridor: a frontier inside a room (behind a door) is taken only when nothing else lies ahead.
+   skip ahead up to 12 m; inside the range, read the doors one by one. Only the read doors of the
+   followed corridor (near the direction's line) say which: a door of the corridor just left does
+   not. The steps stay in the corridor: a frontier inside a room (behind a door) is taken only
+   when nothing else lies ahead.
 9. **Nothing known** (no cue gave a direction or a spot): the landmark with the best expected
    progress per metre on the belief; when the belief is flat, the one whose reading would narrow
    it most per metre: a person (asked even when far: "ask people seen at a distance before
