@@ -126,9 +126,13 @@ def recovery_counts(records: list[dict[str, Any]]) -> dict[str, int]:
     return out
 
 
-def format_recoveries(counts: dict[str, int]) -> str:
-    """``3 (Press call (recovery) 1, approach moved 2)``, or ``0``."""
+def format_recoveries(counts: dict[str, int], episodes: int | None = None) -> str:
+    """``3 (Press call (recovery) 1, approach moved 2)``, or ``0``.
+
+    With ``episodes`` (how many episodes had any), ``3 in 2 episodes (...)``: the bench tables' form.
+    """
     total = sum(counts.values())
     if not total:
         return "0"
-    return f"{total} (" + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())) + ")"
+    where = "" if episodes is None else f" in {episodes} episode{'s' if episodes != 1 else ''}"
+    return f"{total}{where} (" + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())) + ")"

@@ -1117,14 +1117,12 @@ def _cost_sum(records: list[EpisodeRecord]) -> float | str:
 
 def _recoveries_text(rs: list[EpisodeRecord]) -> str:
     """Skill recoveries over episodes: ``4 in 3 episodes (Press call (recovery) 1, approach moved 3)``."""
+    from reasonnav.eplog import format_recoveries
+
     total: Counter[str] = Counter()
     for r in rs:
         total.update(r.recoveries)
-    if not total:
-        return "0"
-    n = sum(1 for r in rs if r.recoveries)
-    kinds = ", ".join(f"{k} {v}" for k, v in sorted(total.items()))
-    return f"{sum(total.values())} in {n} episode{'s' if n != 1 else ''} ({kinds})"
+    return format_recoveries(dict(total), episodes=sum(1 for r in rs if r.recoveries))
 
 
 def summarise(records: list[EpisodeRecord]) -> list[dict[str, Any]]:

@@ -421,10 +421,10 @@ class SymbolicReasoner:
         here with no text (a poster the detector took for a sign) shortens the detour an unread one
         is worth; every sign read with text lengthens it again.
         """
-        real, empty = sign_record(lms)
+        real, empty = record = sign_record(lms)
         if not empty:
             return self.sign_radius, ""
-        reach = self.sign_radius * sign_reliability(lms)
+        reach = self.sign_radius * sign_reliability(lms, record)
         return reach, (
             f" ({empty} of the {real + empty} signs read here showed no text, so I turn aside for one "
             f"only within {reach:.1f} m)"

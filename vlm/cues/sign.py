@@ -98,15 +98,16 @@ def sign_record(lms: list[Landmark]) -> tuple[int, int]:
     return real, empty
 
 
-def sign_reliability(lms: list[Landmark]) -> float:
+def sign_reliability(lms: list[Landmark], record: tuple[int, int] | None = None) -> float:
     """The chance that an unread "sign" here is a real directions sign: ``(real + 1) / (read + 1)``.
 
     A person who found the last two "signs" to be posters stops walking over to every one. The
     estimate starts at 1 (nothing read: every sign is worth reading), halves after one sign with no
     text, and comes back up with every sign that had text (Laplace's rule of succession, with the
     prior count on the real side so one poster does not outweigh the first real sign).
+    ``record`` is :func:`sign_record`'s answer when the caller has it already.
     """
-    real, empty = sign_record(lms)
+    real, empty = record if record is not None else sign_record(lms)
     return (real + 1.0) / (real + empty + 1.0)
 
 
