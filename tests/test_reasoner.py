@@ -450,3 +450,24 @@ def test_turning_into_a_wing_the_doors_of_the_corridor_left_behind_do_not_say_sk
     inwing = lm(5, DOOR, 1.2, 2.0, visited=True, label="3021")
     d = SymbolicReasoner().choose("Room 3009", Snapshot([sign, inwing, *wing], robot=Pose2D(0.0, 1.0), floor=3))
     assert "skip the doors here" in d.reasoning
+
+
+def test_a_second_skip_from_the_same_door_reads_once_the_numbers_say_the_range_is_here():
+    # A sign lists 3040-3041 North (read as 3036-3044); door 3035 is read beside it. From there the
+    # robot skips ahead. Having come 10 m past 3035 with no door read since (at 3 m a number that is
+    # past 3036), it reads the doors here instead of skipping 12 m more (h09, paper preset: the
+    # second skip from 3035 passed 3040 and 3041, and the robot came back for 3040).
+    sign = lm(0, SIGN, 0.0, 0.0, visited=True, directions={**empty_directions(), "North": ["3040-3041 Stairs"]})
+    last = lm(1, DOOR, 1.2, 4.5, visited=True, label="3035")
+    ahead = [lm(2, DOOR, -1.2, 16.0), lm(3, FRONTIER, 0.0, 17.0), lm(4, FRONTIER, 0.0, 26.0)]
+    near = SymbolicReasoner().choose("Room 3040", Snapshot([sign, last, *ahead], robot=Pose2D(0.0, 5.0), floor=3))
+    assert near.rule == "sign" and near.index == 3, near.reasoning
+    assert "skip the doors here" in near.reasoning
+    on = SymbolicReasoner().choose("Room 3040", Snapshot([sign, last, *ahead], robot=Pose2D(0.0, 14.5), floor=3))
+    assert on.rule == "sign" and on.index == 2, on.reasoning
+    assert "1 number(s) short of 3036-3044 and I have come 10 m past it" in on.reasoning
+    # Were rooms 12 m a number, 10 m past 3035 would not reach 3036: the robot skips on.
+    far = SymbolicReasoner(metres_per_number=12.0).choose(
+        "Room 3040", Snapshot([sign, last, *ahead], robot=Pose2D(0.0, 14.5), floor=3)
+    )
+    assert far.index == 4 and "skip the doors here" in far.reasoning, far.reasoning

@@ -297,6 +297,10 @@ class SymbolicReasoner:
         read_window: numbers either side of the goal read one by one inside a sign row's range that
             is longer than ``2 * read_window + 1`` ("1-109 to 1-170" for 1-170: the doors are skipped
             up to 1-162); a ``max_step`` skip passes about 3-6 numbers, so it cannot pass the goal.
+        metres_per_number: metres along a corridor per room number, a low guess (rooms about 6 m
+            wide, numbered on both walls): a skip that has come ``gap * metres_per_number`` past the
+            last door read, ``gap`` numbers short of the goal's range, reads the doors from there on
+            (two skips from one door read would pass the goal).
         same_door: metres; an unvisited door this close to a read one is taken as the same door.
         cues: the cue models to run; every registered cue (:func:`reasonnav.vlm.cues.default_cues`)
             when None.
@@ -321,6 +325,7 @@ class SymbolicReasoner:
         max_step: float = 12.0,
         read_step: float = 6.0,
         read_window: int = 8,
+        metres_per_number: float = 3.0,
         same_door: float = 1.2,
         cues: list[Cue] | None = None,
         trust: dict[str, float] | None = None,
@@ -338,6 +343,7 @@ class SymbolicReasoner:
         self.max_step = max_step
         self.read_step = read_step
         self.read_window = read_window
+        self.metres_per_number = metres_per_number
         self.same_door = same_door
         self.explore_values = explore_values or ExploreValues()
         gradient = {
@@ -822,7 +828,9 @@ class SymbolicReasoner:
         line from the direction's origin. With no door of that corridor (within ``corridor_band``
         of the line) read within ``recalibrate`` metres, or the nearest one read inside the goal's
         range, the nearest door ahead is read; otherwise (the numbers say the goal is further on)
-        the robot skips to the candidate that makes the most progress within ``max_step`` metres.
+        the robot skips to the candidate that makes the most progress within ``max_step`` metres,
+        until it has come as far past that door as the numbers to the range take at
+        ``metres_per_number`` (then it reads the doors from there on).
         """
         lms, robot, goal, dist = ctx.lms, ctx.robot, ctx.goal, ctx.dist
         rp = heading.progress((robot.x, robot.y))
@@ -843,11 +851,11 @@ class SymbolicReasoner:
         # Where the robot is in the numbering is told by the doors of the corridor it follows, not by
         # those of the corridor it has just left (a door of the spine says nothing about the wing).
         read = [
-            (robot.distance_to(lm.xy), n)
+            (robot.distance_to(lm.xy), n, lm)
             for lm, n in read_doors(lms, goal.series if goal is not None else None)
             if robot.distance_to(lm.xy) <= self.recalibrate and heading.lateral(lm.xy) <= self.corridor_band
         ]
-        last = min(read, key=lambda t: t[0])[1] if read else None
+        _, last, last_lm = min(read, key=lambda t: t[0]) if read else (None, None, None)
         if last is None or goal is None:
             reading = True
             why = f"I follow {heading.what} and read the door numbers here"
@@ -859,8 +867,16 @@ class SymbolicReasoner:
             if hi - lo > 2 * w and lo <= goal.number <= hi:  # a long range: read only near the goal
                 lo, hi = max(lo, goal.number - w), min(hi, goal.number + w)
             reading = lo <= last.number <= hi
+            gap = lo - last.number if last.number < lo else last.number - hi
+            come = max(0.0, rp - heading.progress(last_lm.xy)) if last_lm is not None else 0.0
             if reading:
                 why = f"I follow {heading.what}; door {last} is within {lo}-{hi}, so I read the doors one by one"
+            elif come >= gap * self.metres_per_number:
+                reading = True
+                why = (
+                    f"I follow {heading.what}; door {last} is {gap} number(s) short of {lo}-{hi} and I have come "
+                    f"{come:.0f} m past it (at {self.metres_per_number:g} m a number), so I read the doors from here"
+                )
             else:
                 why = f"I follow {heading.what}; door {last} is outside {lo}-{hi}, so I skip the doors here"
         if reading:
