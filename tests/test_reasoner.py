@@ -471,3 +471,20 @@ def test_a_second_skip_from_the_same_door_reads_once_the_numbers_say_the_range_i
         "Room 3040", Snapshot([sign, last, *ahead], robot=Pose2D(0.0, 14.5), floor=3)
     )
     assert far.index == 4 and "skip the doors here" in far.reasoning, far.reasoning
+
+
+def test_a_door_number_spot_is_looked_for_from_the_corridor_not_from_the_room_behind_its_wall():
+    # Doors 104 and 114 on the north wall of an east-west corridor (faces south) put 116 at
+    # (36.8, 2.4). The frontier nearest that spot is inside the room behind the wall (35, 3.7); the
+    # one in the corridor (38.5, 0.5) is chosen (g-small-1: the robot searched room 116 itself and
+    # stood 0.9 m from its door, too close to see it).
+    south = -math.pi / 2
+    lms = [
+        Landmark("door_0", DOOR, (8.0, 2.4, 0.0), visited=True, info={"label": "104"}, normal=south),
+        Landmark("door_1", DOOR, (32.0, 2.4, 0.0), visited=True, info={"label": "114"}, normal=south),
+        lm(2, FRONTIER, 35.0, 3.7),
+        lm(3, FRONTIER, 38.5, 0.5),
+        lm(4, FRONTIER, 2.0, 1.0),
+    ]
+    d = SymbolicReasoner().choose("Room 116", Snapshot(lms, robot=Pose2D(33.0, 1.2)))
+    assert d.rule == "gradient" and d.index == 3, d.reasoning

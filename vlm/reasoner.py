@@ -577,11 +577,19 @@ class SymbolicReasoner:
             if decision is not None:
                 return decision
 
-        # 5. Door-number spots (a prediction already checked on the ground is dropped).
+        # 5. Door-number spots (a prediction already checked on the ground is dropped). The spot is a
+        # door on the anchor's wall, seen from the corridor: a frontier in a room behind a read door
+        # or behind the spot's own wall is no place to look from, unless nothing else is left.
+        faced = [lm for lm in lms if lm.category == DOOR and lm.normal is not None]
         for ev in (e for e in evidence if e.kind == "spot"):
             px, py = ev.spot
             ranked = sorted(pool, key=lambda i: (math.hypot(lms[i].xy[0] - px, lms[i].xy[1] - py), i))
             door_or_frontier = [i for i in ranked if lms[i].category in (DOOR, FRONTIER)] or ranked
+            normal = ev.data.get("normal")
+            walls = faced + ([Landmark("spot", DOOR, (px, py, 0.0), normal=normal)] if normal is not None else [])
+            door_or_frontier = [
+                i for i in door_or_frontier if lms[i].category != FRONTIER or not behind_a_door(lms[i].xy, walls)
+            ] or door_or_frontier
             if not door_or_frontier:
                 break
             i = door_or_frontier[0]

@@ -123,7 +123,7 @@ class GradientCue(Cue):
         if ctx.goal is None:
             return []
         out = []
-        for (px, py), (a, b), grad in self.spots(ctx.goal, ctx.lms, ctx.robot, grid=ctx.grid):
+        for (px, py), (a, b), grad, normal in self.spots(ctx.goal, ctx.lms, ctx.robot, grid=ctx.grid):
             out.append(
                 self.evidence(
                     "spot",
@@ -131,7 +131,7 @@ class GradientCue(Cue):
                     f"({px:.1f}, {py:.1f})",
                     field=gaussian_field((px, py), self.sigma),
                     spot=(px, py),
-                    data={"doors": (a, b), "gradient": grad},
+                    data={"doors": (a, b), "gradient": grad, "normal": normal},
                 )
             )
         heading = self.heading(ctx.goal, ctx.lms, ctx.robot)
@@ -170,15 +170,19 @@ class GradientCue(Cue):
     def spots(
         self, goal: RoomLabel, lms: list[Landmark], robot: Pose2D, max_anchors: int = 3,
         grid: OccupancyGrid | None = None,
-    ) -> list[tuple[tuple[float, float], tuple[str, str], float]]:
+    ) -> list[tuple[tuple[float, float], tuple[str, str], float, float | None]]:
         """Predicted goal spots from pairs of read doors near the robot, best first.
 
         An anchor is a numbered door near the robot (nearest first), paired by :meth:`wall_pair`.
         A pair that puts the goal more than ``max_extrapolation`` metres away gives no spot, nor one
         beyond the end of the anchor's corridor on ``grid`` (:func:`corridor_ends_before`).
+
+        Returns:
+            (spot, (anchor's label, partner's label), numbers per metre, the anchor's normal): the
+            spot lies on the anchor's wall, facing the same way.
         """
         doors = read_doors(lms, goal.series)
-        spots: list[tuple[tuple[float, float], tuple[str, str], float]] = []
+        spots: list[tuple[tuple[float, float], tuple[str, str], float, float | None]] = []
         seen: set[tuple[str, str]] = set()
         same_parity = [d for d in doors if d[1].number % 2 == goal.number % 2]
         for group in (same_parity, doors):
@@ -201,7 +205,7 @@ class GradientCue(Cue):
                 spot = (anchor.xy[0] + ux * along, anchor.xy[1] + uy * along)
                 if corridor_ends_before(grid, anchor, spot):
                     continue  # a wall first: the numbers turn back along the other side or round a corner
-                spots.append((spot, (str(an), str(pn)), grad))
+                spots.append((spot, (str(an), str(pn)), grad, anchor.normal))
         return spots
 
     def heading(self, goal: RoomLabel, lms: list[Landmark], robot: Pose2D) -> Heading | None:
