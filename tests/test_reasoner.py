@@ -488,3 +488,13 @@ def test_a_door_number_spot_is_looked_for_from_the_corridor_not_from_the_room_be
     ]
     d = SymbolicReasoner().choose("Room 116", Snapshot(lms, robot=Pose2D(33.0, 1.2)))
     assert d.rule == "gradient" and d.index == 3, d.reasoning
+
+
+def test_a_persons_direction_does_not_count_numbers_passed_on_the_way():
+    # A person said "go West, then North": the numbers along the West leg need not run towards the
+    # goal's, so 10 m past door 3018 the robot keeps skipping (h02, paper preset: it read 3021).
+    person = lm(0, PERSON, 40.0, 1.2, visited=True, note="Note: Go West, then North; the room is on the East side.")
+    last = lm(1, DOOR, 36.0, 2.4, visited=True, label="3018")
+    ahead = [lm(2, DOOR, 25.0, 2.4), lm(3, FRONTIER, 14.5, 1.2)]
+    d = SymbolicReasoner().choose("Room 3012", Snapshot([person, last, *ahead], robot=Pose2D(26.0, 1.2), floor=3))
+    assert d.index == 3 and "skip the doors here" in d.reasoning, d.reasoning

@@ -838,7 +838,8 @@ class SymbolicReasoner:
         range, the nearest door ahead is read; otherwise (the numbers say the goal is further on)
         the robot skips to the candidate that makes the most progress within ``max_step`` metres,
         until it has come as far past that door as the numbers to the range take at
-        ``metres_per_number`` (then it reads the doors from there on).
+        ``metres_per_number`` (then it reads the doors from there on; for a sign's or the
+        numbering's direction only, which say the numbers run towards the goal's along it).
         """
         lms, robot, goal, dist = ctx.lms, ctx.robot, ctx.goal, ctx.dist
         rp = heading.progress((robot.x, robot.y))
@@ -879,7 +880,9 @@ class SymbolicReasoner:
             come = max(0.0, rp - heading.progress(last_lm.xy)) if last_lm is not None else 0.0
             if reading:
                 why = f"I follow {heading.what}; door {last} is within {lo}-{hi}, so I read the doors one by one"
-            elif come >= gap * self.metres_per_number:
+            elif heading.source in ("sign", "numbering") and come >= gap * self.metres_per_number:
+                # Only a sign's row or the numbering itself says the numbers run towards the goal's
+                # along the way; a person's "go West, then North" does not.
                 reading = True
                 why = (
                     f"I follow {heading.what}; door {last} is {gap} number(s) short of {lo}-{hi} and I have come "
