@@ -877,7 +877,7 @@ class SymbolicReasoner:
                 lo, hi = max(lo, goal.number - w), min(hi, goal.number + w)
             reading = lo <= last.number <= hi
             gap = lo - last.number if last.number < lo else last.number - hi
-            come = max(0.0, rp - heading.progress(last_lm.xy)) if last_lm is not None else 0.0
+            come = max(0.0, rp - heading.progress(last_lm.xy))
             if reading:
                 why = f"I follow {heading.what}; door {last} is within {lo}-{hi}, so I read the doors one by one"
             elif heading.source in ("sign", "numbering") and come >= gap * self.metres_per_number:
