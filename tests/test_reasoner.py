@@ -103,7 +103,7 @@ def test_no_information_note_is_ignored_and_person_asked():
     lms = [
         lm(0, PERSON, 0.0, 0.0, visited=True, note="Note: no information gained."),
         lm(1, PERSON, 3.0, 0.0),
-        lm(2, DOOR, 1.0, 1.0),
+        lm(2, DOOR, 12.0, 1.0),  # farther than the person plus an answer's cost (a door near is read first)
     ]
     d = SymbolicReasoner().choose("Room 3027", Snapshot(lms, robot=Pose2D(0.0, 0.0)))
     assert d.index == 1 and d.rule == "ask"
@@ -498,3 +498,69 @@ def test_a_persons_direction_does_not_count_numbers_passed_on_the_way():
     ahead = [lm(2, DOOR, 25.0, 2.4), lm(3, FRONTIER, 14.5, 1.2)]
     d = SymbolicReasoner().choose("Room 3012", Snapshot([person, last, *ahead], robot=Pose2D(26.0, 1.2), floor=3))
     assert d.index == 3 and "skip the doors here" in d.reasoning, d.reasoning
+
+
+def test_a_door_that_shows_the_numbering_is_read_before_asking_a_person_about_as_near():
+    # Off the elevator on the goal's floor (multifloor m04): a person 2.7 m away, a door 4 m away.
+    # The label takes half a dialogue's time and two of them give the way, so the door goes first.
+    robot = Pose2D(7.5, 1.2)
+    lms = [lm(0, PERSON, 4.8, 1.2), Landmark("door_1", DOOR, (11.5, 0.0, 0.0), normal=math.pi / 2)]
+    d = SymbolicReasoner().choose("Room 301", Snapshot(lms, robot=robot, floor=3))
+    assert d.index == 1 and d.rule == "read_first", d.reasoning
+    assert "before asking" in d.reasoning
+    # A door farther than the person plus an answer's cost (4 m): the person is asked (step 9).
+    lms[1] = Landmark("door_1", DOOR, (16.0, 0.0, 0.0), normal=math.pi / 2)
+    d = SymbolicReasoner().choose("Room 301", Snapshot(lms, robot=robot, floor=3))
+    assert d.index == 0 and d.rule == "ask", d.reasoning
+
+
+def test_the_door_beside_a_read_one_is_read_before_a_person_is_asked():
+    # nosigns n04: B103 read on the west wall; the next door on that wall 4.7 m away gives the
+    # numbering's direction, the patient 7.6 m away may not know (step 9) ...
+    east = 0.0
+    b103 = Landmark("door_0", DOOR, (14.0, -3.6, 0.0), normal=east, visited=True, info={"label": "B103"})
+    nxt = Landmark("door_1", DOOR, (14.0, -7.5, 0.0), normal=east)
+    person = lm(2, PERSON, 15.1, -10.5)
+    frontier = lm(3, FRONTIER, 15.0, 6.0)
+    robot = Pose2D(15.2, -2.9)
+    d = SymbolicReasoner().choose("Room B107", Snapshot([b103, nxt, person, frontier], robot=robot, floor=1))
+    assert d.index == 1 and d.rule == "read_first", d.reasoning
+    # ... and so it is when the person is beyond the ask radius (step 10, nosigns n03).
+    far = lm(2, PERSON, 15.1, -11.5)
+    d = SymbolicReasoner().choose("Room B107", Snapshot([b103, nxt, far, frontier], robot=Pose2D(15.5, -2.3), floor=1))
+    assert d.index == 1 and "a door beside one read" in d.reasoning, d.reasoning
+    # A door on another wall (across the corridor) tells less: the person is asked.
+    across = Landmark("door_1", DOOR, (16.5, -7.5, 0.0), normal=math.pi)
+    d = SymbolicReasoner().choose("Room B107", Snapshot([b103, across, person, frontier], robot=robot, floor=1))
+    assert d.index == 2 and d.rule == "ask", d.reasoning
+
+
+def _doors_104_114():
+    south = -math.pi / 2
+    return [
+        Landmark("door_0", DOOR, (8.0, 2.4, 0.0), visited=True, info={"label": "104"}, normal=south),
+        Landmark("door_1", DOOR, (32.0, 2.4, 0.0), visited=True, info={"label": "114"}, normal=south),
+    ]
+
+
+def test_at_a_door_number_spot_the_doors_there_come_before_a_sign():
+    # 104 and 114 put 116 near (36.8, 2.4); the robot stands 1.5 m from that spot with an unread
+    # "sign" 1 m away (nosigns n04: a poster). The doors say where the goal is: no detour.
+    lms = [*_doors_104_114(), lm(2, SIGN, 35.5, 0.5), lm(3, FRONTIER, 38.5, 0.5), lm(4, FRONTIER, 2.0, 1.0)]
+    d = SymbolicReasoner().choose("Room 116", Snapshot(lms, robot=Pose2D(35.5, 1.5)))
+    assert d.rule == "gradient" and d.index == 3, d.reasoning
+    # Far from the spot the sign is read first ("no sign has told me the way yet").
+    lms[2] = lm(2, SIGN, 13.0, 0.5)
+    d = SymbolicReasoner().choose("Room 116", Snapshot(lms, robot=Pose2D(12.0, 1.2)))
+    assert d.rule == "read_sign" and d.index == 2, d.reasoning
+
+
+def test_no_turning_back_for_a_sign_behind_the_way_the_door_numbers_give():
+    # multifloor m03: the numbers point east 20 m; an unread sign 1.5 m behind the robot (west)
+    # is left for now, one ahead is read on the way.
+    lms = [*_doors_104_114(), lm(2, SIGN, 14.5, 0.5), lm(3, FRONTIER, 22.0, 1.0), lm(4, FRONTIER, 2.0, 1.0)]
+    d = SymbolicReasoner().choose("Room 116", Snapshot(lms, robot=Pose2D(16.0, 1.2)))
+    assert d.rule == "gradient" and d.index == 3, d.reasoning
+    lms[2] = lm(2, SIGN, 18.0, 0.5)
+    d = SymbolicReasoner().choose("Room 116", Snapshot(lms, robot=Pose2D(16.0, 1.2)))
+    assert d.rule == "read_sign" and d.index == 2 and "on the door numbers' way" in d.reasoning, d.reasoning

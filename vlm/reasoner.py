@@ -239,6 +239,9 @@ class ExploreValues:
         other: any other category.
         progress: weight of the expected progress towards the goal (1 = all the way).
         travel0: metres added to every path distance (the cost of stopping to read or ask).
+        ask_cost: metres a person's answer costs beyond a door's label (a dialogue takes about
+            20 s, a label about 10 s, at about 0.4 m/s): a door that shows the numbering and is
+            no farther than a person plus this is read before the person is asked.
     """
 
     sign: float = 1.0
@@ -251,6 +254,7 @@ class ExploreValues:
     other: float = 0.05
     progress: float = 1.0
     travel0: float = 4.0
+    ask_cost: float = 4.0
 
 
 @dataclass
@@ -549,10 +553,10 @@ class SymbolicReasoner:
 
         reach, posters = self._sign_reach(lms)
 
-        def read_nearby_sign(why: str, ahead_of: Heading | None = None) -> Decision | None:
+        def read_nearby_sign(why: str, ahead_of: Heading | None = None, ahead: float = 2.0) -> Decision | None:
             signs = [i for i in unvisited if lms[i].category == SIGN and robot.distance_to(lms[i].xy) <= reach]
             if ahead_of is not None:
-                signs = [i for i in signs if ahead_of.progress(lms[i].xy) >= 2.0]
+                signs = [i for i in signs if ahead_of.progress(lms[i].xy) >= ahead]
             if not signs:
                 return None
             i = nearest(signs)
@@ -565,14 +569,29 @@ class SymbolicReasoner:
 
         # 4b. No sign has told the way yet: read one nearby before following weaker cues (the paper's
         # prompt: "going to directions signs to narrow down regions").
+        # Door numbers that put the goal at a spot (step 5) have narrowed the region too: with the
+        # robot within a spot's radius of it, no sign is worth the detour; farther, only a sign on
+        # the way there is (not one behind the robot).
+        spots = [ev.spot for ev in evidence if ev.kind == "spot" and ev.spot is not None]
+        at_spot = any(robot.distance_to(xy) <= self.spot_radius for xy in spots)
+        spots = [xy for xy in spots if not checked(xy, robot, self._grid, self.spot_radius)]
+        toward: Heading | None = None
+        if spots:
+            sx, sy = spots[0]
+            yaw = math.atan2(sy - robot.y, sx - robot.x)
+            toward = Heading(
+                (robot.x, robot.y), yaw, "numbering", None, f"the door numbers' way to ({sx:.1f}, {sy:.1f})"
+            )
         if rule == "nearest":
             told = goal is not None and heading is not None
-            if not told and (goal is not None or not any(lm.category == SIGN and lm.visited for lm in lms)):
-                decision = read_nearby_sign("no sign has told me the way yet")
+            fresh = goal is not None or not any(lm.category == SIGN and lm.visited for lm in lms)
+            if not told and not at_spot and fresh:
+                why = "no sign has told me the way yet" + (f" and it lies on {toward.what}" if toward else "")
+                decision = read_nearby_sign(why, ahead_of=toward, ahead=0.0)
                 if decision is not None:
                     return decision
         # 4c. Following a sign: a sign further along (at the next junction) refines the direction.
-        elif heading is not None:
+        elif heading is not None and not at_spot:
             decision = read_nearby_sign(f"I follow {heading.what}", ahead_of=heading)
             if decision is not None:
                 return decision
@@ -653,6 +672,14 @@ class SymbolicReasoner:
             people = [
                 i for i in unvisited if lms[i].category == PERSON and robot.distance_to(lms[i].xy) <= self.ask_radius
             ]
+            door = self._door_before_person(ctx, pool, people)
+            if door is not None:
+                reasons.append(
+                    f"nothing says where it is yet; landmark {door} is a door about as near as the person "
+                    f"{nearest(people)}, and its label shows the numbering in half the time an answer takes, "
+                    "so I read it before asking"
+                )
+                return decide(door, "read_first")
             if people:
                 i = nearest(people)
                 return Decision(
@@ -680,6 +707,36 @@ class SymbolicReasoner:
             reasons.append(f"nothing lies along the corridor that way; {why}")
         return decide(i, rule)
 
+    def _calibrating(self, ctx: CueContext, door: Landmark, read: list[Landmark]) -> bool:
+        """Whether reading ``door`` shows the numbering where it is.
+
+        True when no door of the goal's series has been read within ``recalibrate`` of it, or one
+        has been on its own wall (the pair gives the numbering's direction).
+        """
+        near = [r for r in read if math.dist(r.xy, door.xy) <= self.recalibrate]
+        return not near or sum(1 for r in near if same_wall(r, door)) == 1
+
+    def _door_before_person(self, ctx: CueContext, pool: list[int], people: list[int]) -> int | None:
+        """A door to read before asking any of ``people``, or None.
+
+        A door that shows the numbering (:meth:`_calibrating`) and is no farther than the nearest
+        person plus ``ExploreValues.ask_cost`` is the cheaper question: its label takes half a
+        dialogue's time, and two labels on a wall give the way that a vague answer may not.
+        """
+        if not people:
+            return None
+        lms, dist = ctx.lms, ctx.dist
+        read = [lm for lm, _ in read_doors(lms, ctx.goal.series if ctx.goal is not None else None)]
+        d_person = min(dist(lms[i].xy) for i in people)
+        doors = [
+            i
+            for i in pool
+            if lms[i].category == DOOR
+            and dist(lms[i].xy) <= d_person + self.explore_values.ask_cost
+            and self._calibrating(ctx, lms[i], read)
+        ]
+        return min(doors, key=lambda i: (dist(lms[i].xy), i)) if doors else None
+
     def _explore(self, ctx: CueContext, belief: BeliefMap, pool: list[int], ask: bool = True) -> tuple[int, str]:
         """The landmark with the most expected value per metre of travel when no cue gives a way.
 
@@ -701,6 +758,8 @@ class SymbolicReasoner:
         v = self.explore_values
         # People are asked from anywhere when nothing is known (``ask``), not while following a way.
         people = [i for i in ctx.candidates if lms[i].category == PERSON] if ask else []
+        if self._door_before_person(ctx, pool, people) is not None:
+            people = []  # a door that shows the numbering is as near: read it before asking
         cands = list(dict.fromkeys(pool + people))
         trust = {c.name: c.trust for c in self.cues}
         p_sign = sign_reliability(lms)
@@ -777,8 +836,10 @@ class SymbolicReasoner:
         rp = heading.progress((robot.x, robot.y)) if heading is not None else 0.0
         reach, posters = self._sign_reach(lms)
         signs = [
-            i for i in unvisited
-            if lms[i].category == SIGN and robot.distance_to(lms[i].xy) <= reach
+            i
+            for i in unvisited
+            if lms[i].category == SIGN
+            and robot.distance_to(lms[i].xy) <= reach
             and (heading is None or heading.progress(lms[i].xy) >= rp - 2.0)
         ]
         if signs:
@@ -787,8 +848,7 @@ class SymbolicReasoner:
                 used.append(sign)
             return Decision(
                 i,
-                f"{head}; landmark {i} is an unread sign nearby{posters} that may point to one. "
-                f"Chosen landmark: [{i}]",
+                f"{head}; landmark {i} is an unread sign nearby{posters} that may point to one. Chosen landmark: [{i}]",
                 "read_sign",
             )
         if sign is not None and heading is not None:
