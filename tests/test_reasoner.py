@@ -103,7 +103,7 @@ def test_no_information_note_is_ignored_and_person_asked():
     lms = [
         lm(0, PERSON, 0.0, 0.0, visited=True, note="Note: no information gained."),
         lm(1, PERSON, 3.0, 0.0),
-        lm(2, DOOR, 12.0, 1.0),  # farther than the person plus an answer's cost (a door near is read first)
+        lm(2, DOOR, 1.0, 1.0),
     ]
     d = SymbolicReasoner().choose("Room 3027", Snapshot(lms, robot=Pose2D(0.0, 0.0)))
     assert d.index == 1 and d.rule == "ask"
@@ -500,23 +500,10 @@ def test_a_persons_direction_does_not_count_numbers_passed_on_the_way():
     assert d.index == 3 and "skip the doors here" in d.reasoning, d.reasoning
 
 
-def test_a_door_that_shows_the_numbering_is_read_before_asking_a_person_about_as_near():
-    # Off the elevator on the goal's floor (multifloor m04): a person 2.7 m away, a door 4 m away.
-    # The label takes half a dialogue's time and two of them give the way, so the door goes first.
-    robot = Pose2D(7.5, 1.2)
-    lms = [lm(0, PERSON, 4.8, 1.2), Landmark("door_1", DOOR, (11.5, 0.0, 0.0), normal=math.pi / 2)]
-    d = SymbolicReasoner().choose("Room 301", Snapshot(lms, robot=robot, floor=3))
-    assert d.index == 1 and d.rule == "read_first", d.reasoning
-    assert "before asking" in d.reasoning
-    # A door farther than the person plus an answer's cost (4 m): the person is asked (step 9).
-    lms[1] = Landmark("door_1", DOOR, (16.0, 0.0, 0.0), normal=math.pi / 2)
-    d = SymbolicReasoner().choose("Room 301", Snapshot(lms, robot=robot, floor=3))
-    assert d.index == 0 and d.rule == "ask", d.reasoning
-
-
-def test_the_door_beside_a_read_one_is_read_before_a_person_is_asked():
-    # nosigns n04: B103 read on the west wall; the next door on that wall 4.7 m away gives the
-    # numbering's direction, the patient 7.6 m away may not know (step 9) ...
+def test_a_door_near_one_numbered_close_to_the_goal_is_read_before_a_person_is_asked():
+    # nosigns n04: B103 read on the west wall, the goal is B107, four numbers on. The next door on
+    # that wall, 4.7 m away, is a few doors from the goal; the patient 7.6 m away may not know
+    # (he did not), so the door goes first (step 9) ...
     east = 0.0
     b103 = Landmark("door_0", DOOR, (14.0, -3.6, 0.0), normal=east, visited=True, info={"label": "B103"})
     nxt = Landmark("door_1", DOOR, (14.0, -7.5, 0.0), normal=east)
@@ -525,13 +512,18 @@ def test_the_door_beside_a_read_one_is_read_before_a_person_is_asked():
     robot = Pose2D(15.2, -2.9)
     d = SymbolicReasoner().choose("Room B107", Snapshot([b103, nxt, person, frontier], robot=robot, floor=1))
     assert d.index == 1 and d.rule == "read_first", d.reasoning
+    assert "numbered within 8 of it" in d.reasoning and "before asking" in d.reasoning
     # ... and so it is when the person is beyond the ask radius (step 10, nosigns n03).
     far = lm(2, PERSON, 15.1, -11.5)
     d = SymbolicReasoner().choose("Room B107", Snapshot([b103, nxt, far, frontier], robot=Pose2D(15.5, -2.3), floor=1))
     assert d.index == 1 and "a door beside one read" in d.reasoning, d.reasoning
-    # A door on another wall (across the corridor) tells less: the person is asked.
-    across = Landmark("door_1", DOOR, (16.5, -7.5, 0.0), normal=math.pi)
-    d = SymbolicReasoner().choose("Room B107", Snapshot([b103, across, person, frontier], robot=robot, floor=1))
+    # A goal far off in the numbers (B127): the wing's numbering need not lead there, the person
+    # is asked first (hospital h03 wandered a dead-end wing for 600 s when its doors came first).
+    d = SymbolicReasoner().choose("Room B127", Snapshot([b103, nxt, person, frontier], robot=robot, floor=1))
+    assert d.index == 2 and d.rule == "ask", d.reasoning
+    # A door farther than the person plus an answer's cost (4 m) does not go first either.
+    farther = Landmark("door_1", DOOR, (14.0, -16.0, 0.0), normal=east)
+    d = SymbolicReasoner().choose("Room B107", Snapshot([b103, farther, person, frontier], robot=robot, floor=1))
     assert d.index == 2 and d.rule == "ask", d.reasoning
 
 

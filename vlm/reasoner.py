@@ -23,7 +23,8 @@ the decision's reasoning lists the cues that moved it.
    (or naming its department) gives a cone; until a sign has told the way an unread sign nearby is
    read first; while following one, an unread sign further along is read. "Nearby" shrinks with
    every sign read here that showed no text (a poster taken for a sign) and grows back with every
-   sign that had text.
+   sign that had text. Door numbers that predict a spot narrow the region too: within
+   ``spot_radius`` of the spot no sign is read first, farther only one on the way there.
 5. **Door-number spots** ("following ascending/descending door number patterns ... skip doors"):
    the unvisited door or frontier nearest a predicted spot; a spot already looked at with nothing
    left near it is dropped.
@@ -41,7 +42,9 @@ the decision's reasoning lists the cues that moved it.
    progress per metre on the belief; when the belief is flat, the one whose reading would narrow
    it most per metre: a person (asked even when far: "ask people seen at a distance before
    crawling"), an unread sign, or a long frontier (it rules out the most of the building), before
-   the nearest door.
+   the nearest door. Once a door numbered within ``read_window`` of the goal has been read, a
+   door near it and no farther than the nearest person plus ``ExploreValues.ask_cost`` is read
+   before any person is asked (here and in step 9).
 
 It never chooses a visited landmark, nor a second landmark for a door already read.
 """
@@ -240,8 +243,8 @@ class ExploreValues:
         progress: weight of the expected progress towards the goal (1 = all the way).
         travel0: metres added to every path distance (the cost of stopping to read or ask).
         ask_cost: metres a person's answer costs beyond a door's label (a dialogue takes about
-            20 s, a label about 10 s, at about 0.4 m/s): a door that shows the numbering and is
-            no farther than a person plus this is read before the person is asked.
+            20 s, a label about 10 s, at about 0.4 m/s): once a door numbered near the goal has
+            been read, a door near it and no farther than a person plus this is read first.
     """
 
     sign: float = 1.0
@@ -675,9 +678,9 @@ class SymbolicReasoner:
             door = self._door_before_person(ctx, pool, people)
             if door is not None:
                 reasons.append(
-                    f"nothing says where it is yet; landmark {door} is a door about as near as the person "
-                    f"{nearest(people)}, and its label shows the numbering in half the time an answer takes, "
-                    "so I read it before asking"
+                    f"a door read here is numbered within {self.read_window} of it, so it is a few doors away; "
+                    f"landmark {door} is a door near that one and about as near as the person {nearest(people)}, "
+                    "and its label takes half the time an answer does, so I read it before asking"
                 )
                 return decide(door, "read_first")
             if people:
@@ -707,33 +710,32 @@ class SymbolicReasoner:
             reasons.append(f"nothing lies along the corridor that way; {why}")
         return decide(i, rule)
 
-    def _calibrating(self, ctx: CueContext, door: Landmark, read: list[Landmark]) -> bool:
-        """Whether reading ``door`` shows the numbering where it is.
-
-        True when no door of the goal's series has been read within ``recalibrate`` of it, or one
-        has been on its own wall (the pair gives the numbering's direction).
-        """
-        near = [r for r in read if math.dist(r.xy, door.xy) <= self.recalibrate]
-        return not near or sum(1 for r in near if same_wall(r, door)) == 1
-
     def _door_before_person(self, ctx: CueContext, pool: list[int], people: list[int]) -> int | None:
         """A door to read before asking any of ``people``, or None.
 
-        A door that shows the numbering (:meth:`_calibrating`) and is no farther than the nearest
-        person plus ``ExploreValues.ask_cost`` is the cheaper question: its label takes half a
-        dialogue's time, and two labels on a wall give the way that a vague answer may not.
+        Once a door of the goal's series numbered within ``read_window`` of the goal has been read,
+        the goal is a few doors away: an unread door within ``recalibrate`` of such a door, no
+        farther than the nearest person plus ``ExploreValues.ask_cost``, is the cheaper question
+        (its label takes half a dialogue's time and, beside the read one, gives the way). With no
+        such door read, the person comes first (the paper's rule): a wing's numbering need not
+        lead to a goal far off in the numbers (hospital ``h03``).
         """
-        if not people:
+        goal = ctx.goal
+        if not people or goal is None:
             return None
         lms, dist = ctx.lms, ctx.dist
-        read = [lm for lm, _ in read_doors(lms, ctx.goal.series if ctx.goal is not None else None)]
+        close = [
+            lm for lm, label in read_doors(lms, goal.series) if abs(label.number - goal.number) <= self.read_window
+        ]
+        if not close:
+            return None
         d_person = min(dist(lms[i].xy) for i in people)
         doors = [
             i
             for i in pool
             if lms[i].category == DOOR
             and dist(lms[i].xy) <= d_person + self.explore_values.ask_cost
-            and self._calibrating(ctx, lms[i], read)
+            and any(math.dist(r.xy, lms[i].xy) <= self.recalibrate for r in close)
         ]
         return min(doors, key=lambda i: (dist(lms[i].xy), i)) if doors else None
 
