@@ -23,8 +23,8 @@ the decision's reasoning lists the cues that moved it.
    (or naming its department) gives a cone; until a sign has told the way an unread sign nearby is
    read first; while following one, an unread sign further along is read. "Nearby" shrinks with
    every sign read here that showed no text (a poster taken for a sign) and grows back with every
-   sign that had text. Door numbers that predict a spot narrow the region too: within
-   ``spot_radius`` of the spot no sign is read first, farther only one on the way there.
+   sign that had text. Within ``spot_radius`` of a spot predicted by door numbers (step 5) no
+   sign is read first: the doors there come first.
 5. **Door-number spots** ("following ascending/descending door number patterns ... skip doors"):
    the unvisited door or frontier nearest a predicted spot; a spot already looked at with nothing
    left near it is dropped.
@@ -71,7 +71,14 @@ from reasonnav.vlm.belief import BeliefMap
 from reasonnav.vlm.cues import Cue, CueContext, Evidence, Heading, default_cues, in_cone, read_doors
 from reasonnav.vlm.cues.directory import DIRECTORY
 from reasonnav.vlm.cues.gradient import same_wall
-from reasonnav.vlm.cues.note import NoteLeg, note_is_informative, note_spot, parse_note_legs
+from reasonnav.vlm.cues.note import (
+    NoteLeg,
+    note_is_informative,
+    note_spot,
+    parse_note_legs,
+    person_record,
+    person_reliability,
+)
 from reasonnav.vlm.cues.sign import sign_record, sign_reliability
 from reasonnav.vlm.cues.visited import checked, seen_again
 
@@ -443,6 +450,21 @@ class SymbolicReasoner:
             f"only within {reach:.1f} m)"
         )
 
+    def _ask_reach(self, lms: list[Landmark]) -> tuple[float, str]:
+        """How near a person must be to be asked first when nothing is known, and the note on it.
+
+        ``ask_radius`` times :func:`~reasonnav.vlm.cues.note.person_reliability`: every person
+        asked on this floor who knew nothing halves the chance the next one knows (Laplace's rule)
+        and so the detour one is worth; everyone who told something lengthens it again.
+        """
+        told, blank = record = person_record(lms)
+        if not blank:
+            return self.ask_radius, ""
+        reach = self.ask_radius * person_reliability(lms, record)
+        return reach, (
+            f" ({blank} of the {told + blank} people asked here knew nothing, so I go to one only within {reach:.1f} m)"
+        )
+
     # -- main --------------------------------------------------------------------------------
     def choose(self, target: str, snapshot: Snapshot) -> Decision:
         """Pick an unvisited landmark index of ``snapshot`` for ``target``.
@@ -556,10 +578,10 @@ class SymbolicReasoner:
 
         reach, posters = self._sign_reach(lms)
 
-        def read_nearby_sign(why: str, ahead_of: Heading | None = None, ahead: float = 2.0) -> Decision | None:
+        def read_nearby_sign(why: str, ahead_of: Heading | None = None) -> Decision | None:
             signs = [i for i in unvisited if lms[i].category == SIGN and robot.distance_to(lms[i].xy) <= reach]
             if ahead_of is not None:
-                signs = [i for i in signs if ahead_of.progress(lms[i].xy) >= ahead]
+                signs = [i for i in signs if ahead_of.progress(lms[i].xy) >= 2.0]
             if not signs:
                 return None
             i = nearest(signs)
@@ -572,29 +594,21 @@ class SymbolicReasoner:
 
         # 4b. No sign has told the way yet: read one nearby before following weaker cues (the paper's
         # prompt: "going to directions signs to narrow down regions").
-        # Door numbers that put the goal at a spot (step 5) have narrowed the region too: with the
-        # robot within a spot's radius of it, no sign is worth the detour; farther, only a sign on
-        # the way there is (not one behind the robot).
-        spots = [ev.spot for ev in evidence if ev.kind == "spot" and ev.spot is not None]
-        at_spot = any(robot.distance_to(xy) <= self.spot_radius for xy in spots)
-        spots = [xy for xy in spots if not checked(xy, robot, self._grid, self.spot_radius)]
-        toward: Heading | None = None
-        if spots:
-            sx, sy = spots[0]
-            yaw = math.atan2(sy - robot.y, sx - robot.x)
-            toward = Heading(
-                (robot.x, robot.y), yaw, "numbering", None, f"the door numbers' way to ({sx:.1f}, {sy:.1f})"
-            )
+        # Door numbers that put the goal within a spot's radius of the robot have narrowed the region
+        # more than a sign would: the doors there come first (step 5).
+        at_spot = any(
+            ev.kind == "spot" and ev.spot is not None and robot.distance_to(ev.spot) <= self.spot_radius
+            for ev in evidence
+        )
         if rule == "nearest":
             told = goal is not None and heading is not None
             fresh = goal is not None or not any(lm.category == SIGN and lm.visited for lm in lms)
             if not told and not at_spot and fresh:
-                why = "no sign has told me the way yet" + (f" and it lies on {toward.what}" if toward else "")
-                decision = read_nearby_sign(why, ahead_of=toward, ahead=0.0)
+                decision = read_nearby_sign("no sign has told me the way yet")
                 if decision is not None:
                     return decision
         # 4c. Following a sign: a sign further along (at the next junction) refines the direction.
-        elif heading is not None and not at_spot:
+        elif heading is not None:
             decision = read_nearby_sign(f"I follow {heading.what}", ahead_of=heading)
             if decision is not None:
                 return decision
@@ -672,9 +686,8 @@ class SymbolicReasoner:
 
         # 9. Nothing known: ask a person nearby, or read a sign nearby.
         if rule == "nearest":
-            people = [
-                i for i in unvisited if lms[i].category == PERSON and robot.distance_to(lms[i].xy) <= self.ask_radius
-            ]
+            ask_reach, doubt = self._ask_reach(lms)
+            people = [i for i in unvisited if lms[i].category == PERSON and robot.distance_to(lms[i].xy) <= ask_reach]
             door = self._door_before_person(ctx, pool, people)
             if door is not None:
                 reasons.append(
@@ -688,7 +701,7 @@ class SymbolicReasoner:
                 return Decision(
                     i,
                     f"I am looking for {name} and know nothing about where it is; landmark {i} is an unvisited "
-                    f"person nearby, so I ask for directions. Chosen landmark: [{i}]",
+                    f"person nearby{doubt}, so I ask for directions. Chosen landmark: [{i}]",
                     "ask",
                 )
             decision = read_nearby_sign("know nothing about where it is")
@@ -765,6 +778,7 @@ class SymbolicReasoner:
         cands = list(dict.fromkeys(pool + people))
         trust = {c.name: c.trust for c in self.cues}
         p_sign = sign_reliability(lms)
+        p_person = person_reliability(lms)
         read = [lm for lm, _ in read_doors(lms, goal.series if goal is not None else None)]
         p = belief.probability()
         flat = belief.flatness()
@@ -780,7 +794,7 @@ class SymbolicReasoner:
             if lm.category == SIGN:
                 gain, what = trust.get("sign", 0.9) * v.sign * p_sign, "an unread sign (it can tell the way)"
             elif lm.category == PERSON:
-                gain, what = trust.get("note", 0.5) * v.person, "a person to ask"
+                gain, what = trust.get("note", 0.5) * v.person * p_person, "a person to ask"
             elif lm.category == DOOR:
                 near = [r for r in read if math.dist(r.xy, xy) <= self.recalibrate]
                 wall = sum(1 for r in near if same_wall(r, lm))
@@ -870,10 +884,13 @@ class SymbolicReasoner:
                     f"Chosen landmark: [{i}]",
                     "elevator_sign",
                 )
-        people = [i for i in unvisited if lms[i].category == PERSON and robot.distance_to(lms[i].xy) <= self.ask_radius]
+        ask_reach, doubt = self._ask_reach(lms)
+        people = [i for i in unvisited if lms[i].category == PERSON and robot.distance_to(lms[i].xy) <= ask_reach]
         if people:
             i = min(people, key=lambda j: (dist(lms[j].xy), j))
-            return Decision(i, f"{head}; landmark {i} is a person nearby, so I ask. Chosen landmark: [{i}]", "ask")
+            return Decision(
+                i, f"{head}; landmark {i} is a person nearby{doubt}, so I ask. Chosen landmark: [{i}]", "ask"
+            )
         pool = [i for i in unvisited if lms[i].category in (FRONTIER, SIGN)]
         if not pool and not any(lms[i].category == PERSON for i in unvisited):
             return None
