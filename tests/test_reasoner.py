@@ -17,7 +17,6 @@ from reasonnav.perception.landmarks import (
 )
 from reasonnav.types import OccupancyGrid, Pose2D
 from reasonnav.vlm.bench import random_bank
-from reasonnav.vlm.cues.note import person_reliability
 from reasonnav.vlm.reasoner import (
     ReasonerError,
     SymbolicReasoner,
@@ -546,27 +545,3 @@ def test_at_a_door_number_spot_the_doors_there_come_before_a_sign():
     lms[2] = lm(2, SIGN, 13.0, 0.5)
     d = SymbolicReasoner().choose("Room 116", Snapshot(lms, robot=Pose2D(12.0, 1.2)))
     assert d.rule == "read_sign" and d.index == 2, d.reasoning
-
-
-def test_after_a_person_who_knew_nothing_the_next_is_worth_less_of_a_detour():
-    # multifloor m04, off the elevator: the first person asked said "Sorry, I don't know"; the
-    # next, 4.7 m away, would have been asked at once (within 8 m). Half as likely to know, a person
-    # is now asked first only within 4 m, and a door 5 m away that shows the numbering is worth more.
-    robot = Pose2D(6.1, 1.2)
-    sorry = lm(0, PERSON, 4.8, 1.2, visited=True, note="Note: no information gained.")
-    other = lm(1, PERSON, 10.8, 1.2)
-    door = Landmark("door_2", DOOR, (11.1, 0.0, 0.0), normal=math.pi / 2)
-    d = SymbolicReasoner().choose("Room 301", Snapshot([sorry, other, door], robot=robot, floor=3))
-    assert d.index == 2 and d.rule == "explore", d.reasoning
-    # Before anyone was asked, the same person is asked first (the paper's rule, within 8 m).
-    fresh = lm(0, PERSON, -20.0, 1.2)
-    d = SymbolicReasoner().choose("Room 301", Snapshot([fresh, other, door], robot=robot, floor=3))
-    assert d.index == 1 and d.rule == "ask", d.reasoning
-    # Within the shortened reach the person is still asked, and the reasoning says why it shrank.
-    near = lm(1, PERSON, 9.6, 1.2)
-    d = SymbolicReasoner().choose("Room 301", Snapshot([sorry, near, door], robot=robot, floor=3))
-    assert d.index == 1 and d.rule == "ask", d.reasoning
-    assert "1 of the 1 people asked here knew nothing" in d.reasoning and "within 4.0 m" in d.reasoning
-    # Someone who told something brings the reach back up (2/3: within 5.3 m).
-    told = lm(3, PERSON, -5.0, 1.2, visited=True, note="Note: Go East about 10 m.")
-    assert person_reliability([sorry, told]) == pytest.approx(2 / 3)

@@ -71,14 +71,7 @@ from reasonnav.vlm.belief import BeliefMap
 from reasonnav.vlm.cues import Cue, CueContext, Evidence, Heading, default_cues, in_cone, read_doors
 from reasonnav.vlm.cues.directory import DIRECTORY
 from reasonnav.vlm.cues.gradient import same_wall
-from reasonnav.vlm.cues.note import (
-    NoteLeg,
-    note_is_informative,
-    note_spot,
-    parse_note_legs,
-    person_record,
-    person_reliability,
-)
+from reasonnav.vlm.cues.note import NoteLeg, note_is_informative, note_spot, parse_note_legs
 from reasonnav.vlm.cues.sign import sign_record, sign_reliability
 from reasonnav.vlm.cues.visited import checked, seen_again
 
@@ -450,21 +443,6 @@ class SymbolicReasoner:
             f"only within {reach:.1f} m)"
         )
 
-    def _ask_reach(self, lms: list[Landmark]) -> tuple[float, str]:
-        """How near a person must be to be asked first when nothing is known, and the note on it.
-
-        ``ask_radius`` times :func:`~reasonnav.vlm.cues.note.person_reliability`: every person
-        asked on this floor who knew nothing halves the chance the next one knows (Laplace's rule)
-        and so the detour one is worth; everyone who told something lengthens it again.
-        """
-        told, blank = record = person_record(lms)
-        if not blank:
-            return self.ask_radius, ""
-        reach = self.ask_radius * person_reliability(lms, record)
-        return reach, (
-            f" ({blank} of the {told + blank} people asked here knew nothing, so I go to one only within {reach:.1f} m)"
-        )
-
     # -- main --------------------------------------------------------------------------------
     def choose(self, target: str, snapshot: Snapshot) -> Decision:
         """Pick an unvisited landmark index of ``snapshot`` for ``target``.
@@ -686,8 +664,9 @@ class SymbolicReasoner:
 
         # 9. Nothing known: ask a person nearby, or read a sign nearby.
         if rule == "nearest":
-            ask_reach, doubt = self._ask_reach(lms)
-            people = [i for i in unvisited if lms[i].category == PERSON and robot.distance_to(lms[i].xy) <= ask_reach]
+            people = [
+                i for i in unvisited if lms[i].category == PERSON and robot.distance_to(lms[i].xy) <= self.ask_radius
+            ]
             door = self._door_before_person(ctx, pool, people)
             if door is not None:
                 reasons.append(
@@ -701,7 +680,7 @@ class SymbolicReasoner:
                 return Decision(
                     i,
                     f"I am looking for {name} and know nothing about where it is; landmark {i} is an unvisited "
-                    f"person nearby{doubt}, so I ask for directions. Chosen landmark: [{i}]",
+                    f"person nearby, so I ask for directions. Chosen landmark: [{i}]",
                     "ask",
                 )
             decision = read_nearby_sign("know nothing about where it is")
@@ -774,11 +753,10 @@ class SymbolicReasoner:
         # People are asked from anywhere when nothing is known (``ask``), not while following a way.
         people = [i for i in ctx.candidates if lms[i].category == PERSON] if ask else []
         if self._door_before_person(ctx, pool, people) is not None:
-            people = []  # a door that shows the numbering is as near: read it before asking
+            people = []  # a door a few doors from the goal is about as near: read it before asking
         cands = list(dict.fromkeys(pool + people))
         trust = {c.name: c.trust for c in self.cues}
         p_sign = sign_reliability(lms)
-        p_person = person_reliability(lms)
         read = [lm for lm, _ in read_doors(lms, goal.series if goal is not None else None)]
         p = belief.probability()
         flat = belief.flatness()
@@ -794,7 +772,7 @@ class SymbolicReasoner:
             if lm.category == SIGN:
                 gain, what = trust.get("sign", 0.9) * v.sign * p_sign, "an unread sign (it can tell the way)"
             elif lm.category == PERSON:
-                gain, what = trust.get("note", 0.5) * v.person * p_person, "a person to ask"
+                gain, what = trust.get("note", 0.5) * v.person, "a person to ask"
             elif lm.category == DOOR:
                 near = [r for r in read if math.dist(r.xy, xy) <= self.recalibrate]
                 wall = sum(1 for r in near if same_wall(r, lm))
@@ -852,10 +830,8 @@ class SymbolicReasoner:
         rp = heading.progress((robot.x, robot.y)) if heading is not None else 0.0
         reach, posters = self._sign_reach(lms)
         signs = [
-            i
-            for i in unvisited
-            if lms[i].category == SIGN
-            and robot.distance_to(lms[i].xy) <= reach
+            i for i in unvisited
+            if lms[i].category == SIGN and robot.distance_to(lms[i].xy) <= reach
             and (heading is None or heading.progress(lms[i].xy) >= rp - 2.0)
         ]
         if signs:
@@ -864,7 +840,8 @@ class SymbolicReasoner:
                 used.append(sign)
             return Decision(
                 i,
-                f"{head}; landmark {i} is an unread sign nearby{posters} that may point to one. Chosen landmark: [{i}]",
+                f"{head}; landmark {i} is an unread sign nearby{posters} that may point to one. "
+                f"Chosen landmark: [{i}]",
                 "read_sign",
             )
         if sign is not None and heading is not None:
@@ -884,13 +861,10 @@ class SymbolicReasoner:
                     f"Chosen landmark: [{i}]",
                     "elevator_sign",
                 )
-        ask_reach, doubt = self._ask_reach(lms)
-        people = [i for i in unvisited if lms[i].category == PERSON and robot.distance_to(lms[i].xy) <= ask_reach]
+        people = [i for i in unvisited if lms[i].category == PERSON and robot.distance_to(lms[i].xy) <= self.ask_radius]
         if people:
             i = min(people, key=lambda j: (dist(lms[j].xy), j))
-            return Decision(
-                i, f"{head}; landmark {i} is a person nearby{doubt}, so I ask. Chosen landmark: [{i}]", "ask"
-            )
+            return Decision(i, f"{head}; landmark {i} is a person nearby, so I ask. Chosen landmark: [{i}]", "ask")
         pool = [i for i in unvisited if lms[i].category in (FRONTIER, SIGN)]
         if not pool and not any(lms[i].category == PERSON for i in unvisited):
             return None

@@ -84,36 +84,6 @@ def note_is_informative(note: str) -> bool:
     return not ("no information" in low or "no info" in low or "don't know" in low or "do not know" in low)
 
 
-def person_record(lms: list[Landmark]) -> tuple[int, int]:
-    """(people asked who told something, people asked who knew nothing) among ``lms``.
-
-    Only people with a note count: one whose skill failed before an answer (out of reach) is
-    neither. The memory bank is this floor's, so the record is too.
-    """
-    told = blank = 0
-    for lm in lms:
-        if lm.category != PERSON or not lm.visited or "note" not in lm.info:
-            continue
-        if note_is_informative(lm.info.get("note", "")):
-            told += 1
-        else:
-            blank += 1
-    return told, blank
-
-
-def person_reliability(lms: list[Landmark], record: tuple[int, int] | None = None) -> float:
-    """The chance that a person not asked yet here knows the way: ``(told + 1) / (asked + 1)``.
-
-    The people of one floor tend to know alike (visitors in a lobby, patients in a ward): after
-    someone who did not know, the next one is worth less of a detour. The same rule of succession
-    as :func:`reasonnav.vlm.cues.sign.sign_reliability`: 1 before anyone is asked, 1/2 after one
-    who knew nothing, back up with everyone who told something. ``record`` is
-    :func:`person_record`'s answer when the caller has it already.
-    """
-    told, blank = record if record is not None else person_record(lms)
-    return (told + 1.0) / (told + blank + 1.0)
-
-
 def note_direction(lms: list[Landmark]) -> tuple[int, list[NoteLeg], str] | None:
     """(person index, route legs, note) for the most recent informative note with a direction."""
     found = None
