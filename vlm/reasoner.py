@@ -42,7 +42,7 @@ the decision's reasoning lists the cues that moved it.
    progress per metre on the belief; when the belief is flat, the one whose reading would narrow
    it most per metre: a person (asked even when far: "ask people seen at a distance before
    crawling"), an unread sign, or a long frontier (it rules out the most of the building), before
-   the nearest door. Once a door numbered within ``read_window`` of the goal has been read, a
+   the nearest door. Once a door numbered within ``near_number`` (4) of the goal has been read, a
    door near it and no farther than the nearest person plus ``ExploreValues.ask_cost`` is read
    before any person is asked (here and in step 9).
 
@@ -304,6 +304,10 @@ class SymbolicReasoner:
         read_window: numbers either side of the goal read one by one inside a sign row's range that
             is longer than ``2 * read_window + 1`` ("1-109 to 1-170" for 1-170: the doors are skipped
             up to 1-162); a ``max_step`` skip passes about 3-6 numbers, so it cannot pass the goal.
+        near_number: numbers either side of the goal that count as near it: the doors read one
+            by one along a direction with no sign row (or a row naming the room itself), and a
+            door read this near the goal is a few doors from it (its neighbours come before a
+            person, :meth:`_door_before_person`).
         metres_per_number: metres along a corridor per room number, a low guess (rooms about 6 m
             wide, numbered on both walls): a skip that has come ``gap * metres_per_number`` past the
             last door read, ``gap`` numbers short of the goal's range, reads the doors from there on
@@ -332,6 +336,7 @@ class SymbolicReasoner:
         max_step: float = 12.0,
         read_step: float = 6.0,
         read_window: int = 8,
+        near_number: int = 4,
         metres_per_number: float = 3.0,
         same_door: float = 1.2,
         cues: list[Cue] | None = None,
@@ -350,6 +355,7 @@ class SymbolicReasoner:
         self.max_step = max_step
         self.read_step = read_step
         self.read_window = read_window
+        self.near_number = near_number
         self.metres_per_number = metres_per_number
         self.same_door = same_door
         self.explore_values = explore_values or ExploreValues()
@@ -670,7 +676,7 @@ class SymbolicReasoner:
             door = self._door_before_person(ctx, pool, people)
             if door is not None:
                 reasons.append(
-                    f"a door read here is numbered within {self.read_window} of it, so it is a few doors away; "
+                    f"a door read here is numbered within {self.near_number} of it, so it is a few doors away; "
                     f"landmark {door} is a door near that one and about as near as the person {nearest(people)}, "
                     "and its label takes half the time an answer does, so I read it before asking"
                 )
@@ -705,7 +711,7 @@ class SymbolicReasoner:
     def _door_before_person(self, ctx: CueContext, pool: list[int], people: list[int]) -> int | None:
         """A door to read before asking any of ``people``, or None.
 
-        Once a door of the goal's series numbered within ``read_window`` of the goal has been read,
+        Once a door of the goal's series numbered within ``near_number`` of the goal has been read,
         the goal is a few doors away: an unread door within ``recalibrate`` of such a door, no
         farther than the nearest person plus ``ExploreValues.ask_cost``, is the cheaper question
         (its label takes half a dialogue's time and, beside the read one, gives the way). With no
@@ -717,7 +723,7 @@ class SymbolicReasoner:
             return None
         lms, dist = ctx.lms, ctx.dist
         close = [
-            lm for lm, label in read_doors(lms, goal.series) if abs(label.number - goal.number) <= self.read_window
+            lm for lm, label in read_doors(lms, goal.series) if abs(label.number - goal.number) <= self.near_number
         ]
         if not close:
             return None
@@ -922,9 +928,10 @@ class SymbolicReasoner:
             reading = True
             why = f"I follow {heading.what} and read the door numbers here"
         else:
-            lo, hi = heading.span if heading.span is not None else (goal.number - 4, goal.number + 4)
-            if hi - lo < 8:  # a row naming the room itself ("A-320 Reception"): read within 4 of it
-                lo, hi = min(lo, goal.number - 4), max(hi, goal.number + 4)
+            near = self.near_number
+            lo, hi = heading.span if heading.span is not None else (goal.number - near, goal.number + near)
+            if hi - lo < 2 * near:  # a row naming the room itself ("A-320 Reception"): read within 4 of it
+                lo, hi = min(lo, goal.number - near), max(hi, goal.number + near)
             w = self.read_window
             if hi - lo > 2 * w and lo <= goal.number <= hi:  # a long range: read only near the goal
                 lo, hi = max(lo, goal.number - w), min(hi, goal.number + w)
