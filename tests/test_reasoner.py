@@ -500,37 +500,6 @@ def test_a_persons_direction_does_not_count_numbers_passed_on_the_way():
     assert d.index == 3 and "skip the doors here" in d.reasoning, d.reasoning
 
 
-def test_a_door_near_one_numbered_close_to_the_goal_is_read_before_a_person_is_asked():
-    # nosigns n04: B103 read on the west wall, the goal is B107, four numbers on. The next door on
-    # that wall, 4.7 m away, is a few doors from the goal; the patient 7.6 m away may not know
-    # (he did not), so the door goes first (step 9) ...
-    east = 0.0
-    b103 = Landmark("door_0", DOOR, (14.0, -3.6, 0.0), normal=east, visited=True, info={"label": "B103"})
-    nxt = Landmark("door_1", DOOR, (14.0, -7.5, 0.0), normal=east)
-    person = lm(2, PERSON, 15.1, -10.5)
-    frontier = lm(3, FRONTIER, 15.0, 6.0)
-    robot = Pose2D(15.2, -2.9)
-    d = SymbolicReasoner().choose("Room B107", Snapshot([b103, nxt, person, frontier], robot=robot, floor=1))
-    assert d.index == 1 and d.rule == "read_first", d.reasoning
-    assert "numbered within 4 of it" in d.reasoning and "before asking" in d.reasoning
-    # ... and so it is when the person is beyond the ask radius (step 10, nosigns n03).
-    far = lm(2, PERSON, 15.1, -11.5)
-    d = SymbolicReasoner().choose("Room B107", Snapshot([b103, nxt, far, frontier], robot=Pose2D(15.5, -2.3), floor=1))
-    assert d.index == 1 and "a door beside one read" in d.reasoning, d.reasoning
-    # A goal far off in the numbers (B127): the wing's numbering need not lead there, the person
-    # is asked first (hospital h03 wandered a dead-end wing for 600 s when its doors came first).
-    d = SymbolicReasoner().choose("Room B127", Snapshot([b103, nxt, person, frontier], robot=robot, floor=1))
-    assert d.index == 2 and d.rule == "ask", d.reasoning
-    # Seven numbers off (B110) is more than "a few doors": the person first (development task d25
-    # lost 158 s reading on from 110 towards 117 instead of asking).
-    d = SymbolicReasoner().choose("Room B110", Snapshot([b103, nxt, person, frontier], robot=robot, floor=1))
-    assert d.index == 2 and d.rule == "ask", d.reasoning
-    # A door farther than the person plus an answer's cost (4 m) does not go first either.
-    farther = Landmark("door_1", DOOR, (14.0, -16.0, 0.0), normal=east)
-    d = SymbolicReasoner().choose("Room B107", Snapshot([b103, farther, person, frontier], robot=robot, floor=1))
-    assert d.index == 2 and d.rule == "ask", d.reasoning
-
-
 def _doors_104_114():
     south = -math.pi / 2
     return [

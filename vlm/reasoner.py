@@ -42,9 +42,7 @@ the decision's reasoning lists the cues that moved it.
    progress per metre on the belief; when the belief is flat, the one whose reading would narrow
    it most per metre: a person (asked even when far: "ask people seen at a distance before
    crawling"), an unread sign, or a long frontier (it rules out the most of the building), before
-   the nearest door. Once a door numbered within ``near_number`` (4) of the goal has been read, a
-   door near it and no farther than the nearest person plus ``ExploreValues.ask_cost`` is read
-   before any person is asked (here and in step 9).
+   the nearest door.
 
 It never chooses a visited landmark, nor a second landmark for a door already read.
 """
@@ -242,9 +240,6 @@ class ExploreValues:
         other: any other category.
         progress: weight of the expected progress towards the goal (1 = all the way).
         travel0: metres added to every path distance (the cost of stopping to read or ask).
-        ask_cost: metres a person's answer costs beyond a door's label (a dialogue takes about
-            20 s, a label about 10 s, at about 0.4 m/s): once a door numbered near the goal has
-            been read, a door near it and no farther than a person plus this is read first.
     """
 
     sign: float = 1.0
@@ -257,7 +252,6 @@ class ExploreValues:
     other: float = 0.05
     progress: float = 1.0
     travel0: float = 4.0
-    ask_cost: float = 4.0
 
 
 @dataclass
@@ -304,10 +298,6 @@ class SymbolicReasoner:
         read_window: numbers either side of the goal read one by one inside a sign row's range that
             is longer than ``2 * read_window + 1`` ("1-109 to 1-170" for 1-170: the doors are skipped
             up to 1-162); a ``max_step`` skip passes about 3-6 numbers, so it cannot pass the goal.
-        near_number: numbers either side of the goal that count as near it: the doors read one
-            by one along a direction with no sign row (or a row naming the room itself), and a
-            door read this near the goal is a few doors from it (its neighbours come before a
-            person, :meth:`_door_before_person`).
         metres_per_number: metres along a corridor per room number, a low guess (rooms about 6 m
             wide, numbered on both walls): a skip that has come ``gap * metres_per_number`` past the
             last door read, ``gap`` numbers short of the goal's range, reads the doors from there on
@@ -336,7 +326,6 @@ class SymbolicReasoner:
         max_step: float = 12.0,
         read_step: float = 6.0,
         read_window: int = 8,
-        near_number: int = 4,
         metres_per_number: float = 3.0,
         same_door: float = 1.2,
         cues: list[Cue] | None = None,
@@ -355,7 +344,6 @@ class SymbolicReasoner:
         self.max_step = max_step
         self.read_step = read_step
         self.read_window = read_window
-        self.near_number = near_number
         self.metres_per_number = metres_per_number
         self.same_door = same_door
         self.explore_values = explore_values or ExploreValues()
@@ -578,14 +566,14 @@ class SymbolicReasoner:
 
         # 4b. No sign has told the way yet: read one nearby before following weaker cues (the paper's
         # prompt: "going to directions signs to narrow down regions").
-        # Door numbers that put the goal within a spot's radius of the robot have narrowed the region
-        # more than a sign would: the doors there come first (step 5).
-        at_spot = any(
-            ev.kind == "spot" and ev.spot is not None and robot.distance_to(ev.spot) <= self.spot_radius
-            for ev in evidence
-        )
         if rule == "nearest":
             told = goal is not None and heading is not None
+            # Door numbers that put the goal within a spot's radius of the robot have narrowed the
+            # region more than a sign would: the doors there come first (step 5).
+            at_spot = any(
+                ev.kind == "spot" and ev.spot is not None and robot.distance_to(ev.spot) <= self.spot_radius
+                for ev in evidence
+            )
             fresh = goal is not None or not any(lm.category == SIGN and lm.visited for lm in lms)
             if not told and not at_spot and fresh:
                 decision = read_nearby_sign("no sign has told me the way yet")
@@ -673,14 +661,6 @@ class SymbolicReasoner:
             people = [
                 i for i in unvisited if lms[i].category == PERSON and robot.distance_to(lms[i].xy) <= self.ask_radius
             ]
-            door = self._door_before_person(ctx, pool, people)
-            if door is not None:
-                reasons.append(
-                    f"a door read here is numbered within {self.near_number} of it, so it is a few doors away; "
-                    f"landmark {door} is a door near that one and about as near as the person {nearest(people)}, "
-                    "and its label takes half the time an answer does, so I read it before asking"
-                )
-                return decide(door, "read_first")
             if people:
                 i = nearest(people)
                 return Decision(
@@ -708,35 +688,6 @@ class SymbolicReasoner:
             reasons.append(f"nothing lies along the corridor that way; {why}")
         return decide(i, rule)
 
-    def _door_before_person(self, ctx: CueContext, pool: list[int], people: list[int]) -> int | None:
-        """A door to read before asking any of ``people``, or None.
-
-        Once a door of the goal's series numbered within ``near_number`` of the goal has been read,
-        the goal is a few doors away: an unread door within ``recalibrate`` of such a door, no
-        farther than the nearest person plus ``ExploreValues.ask_cost``, is the cheaper question
-        (its label takes half a dialogue's time and, beside the read one, gives the way). With no
-        such door read, the person comes first (the paper's rule): a wing's numbering need not
-        lead to a goal far off in the numbers (hospital ``h03``).
-        """
-        goal = ctx.goal
-        if not people or goal is None:
-            return None
-        lms, dist = ctx.lms, ctx.dist
-        close = [
-            lm for lm, label in read_doors(lms, goal.series) if abs(label.number - goal.number) <= self.near_number
-        ]
-        if not close:
-            return None
-        d_person = min(dist(lms[i].xy) for i in people)
-        doors = [
-            i
-            for i in pool
-            if lms[i].category == DOOR
-            and dist(lms[i].xy) <= d_person + self.explore_values.ask_cost
-            and any(math.dist(r.xy, lms[i].xy) <= self.recalibrate for r in close)
-        ]
-        return min(doors, key=lambda i: (dist(lms[i].xy), i)) if doors else None
-
     def _explore(self, ctx: CueContext, belief: BeliefMap, pool: list[int], ask: bool = True) -> tuple[int, str]:
         """The landmark with the most expected value per metre of travel when no cue gives a way.
 
@@ -758,8 +709,6 @@ class SymbolicReasoner:
         v = self.explore_values
         # People are asked from anywhere when nothing is known (``ask``), not while following a way.
         people = [i for i in ctx.candidates if lms[i].category == PERSON] if ask else []
-        if self._door_before_person(ctx, pool, people) is not None:
-            people = []  # a door a few doors from the goal is about as near: read it before asking
         cands = list(dict.fromkeys(pool + people))
         trust = {c.name: c.trust for c in self.cues}
         p_sign = sign_reliability(lms)
@@ -928,10 +877,9 @@ class SymbolicReasoner:
             reading = True
             why = f"I follow {heading.what} and read the door numbers here"
         else:
-            near = self.near_number
-            lo, hi = heading.span if heading.span is not None else (goal.number - near, goal.number + near)
-            if hi - lo < 2 * near:  # a row naming the room itself ("A-320 Reception"): read within 4 of it
-                lo, hi = min(lo, goal.number - near), max(hi, goal.number + near)
+            lo, hi = heading.span if heading.span is not None else (goal.number - 4, goal.number + 4)
+            if hi - lo < 8:  # a row naming the room itself ("A-320 Reception"): read within 4 of it
+                lo, hi = min(lo, goal.number - 4), max(hi, goal.number + 4)
             w = self.read_window
             if hi - lo > 2 * w and lo <= goal.number <= hi:  # a long range: read only near the goal
                 lo, hi = max(lo, goal.number - w), min(hi, goal.number + w)
