@@ -498,23 +498,3 @@ def test_a_persons_direction_does_not_count_numbers_passed_on_the_way():
     ahead = [lm(2, DOOR, 25.0, 2.4), lm(3, FRONTIER, 14.5, 1.2)]
     d = SymbolicReasoner().choose("Room 3012", Snapshot([person, last, *ahead], robot=Pose2D(26.0, 1.2), floor=3))
     assert d.index == 3 and "skip the doors here" in d.reasoning, d.reasoning
-
-
-def _doors_104_114():
-    south = -math.pi / 2
-    return [
-        Landmark("door_0", DOOR, (8.0, 2.4, 0.0), visited=True, info={"label": "104"}, normal=south),
-        Landmark("door_1", DOOR, (32.0, 2.4, 0.0), visited=True, info={"label": "114"}, normal=south),
-    ]
-
-
-def test_at_a_door_number_spot_the_doors_there_come_before_a_sign():
-    # 104 and 114 put 116 near (36.8, 2.4); the robot stands 1.5 m from that spot with an unread
-    # "sign" 1 m away (nosigns n04: a poster). The doors say where the goal is: no detour.
-    lms = [*_doors_104_114(), lm(2, SIGN, 35.5, 0.5), lm(3, FRONTIER, 38.5, 0.5), lm(4, FRONTIER, 2.0, 1.0)]
-    d = SymbolicReasoner().choose("Room 116", Snapshot(lms, robot=Pose2D(35.5, 1.5)))
-    assert d.rule == "gradient" and d.index == 3, d.reasoning
-    # Far from the spot the sign is read first ("no sign has told me the way yet").
-    lms[2] = lm(2, SIGN, 13.0, 0.5)
-    d = SymbolicReasoner().choose("Room 116", Snapshot(lms, robot=Pose2D(12.0, 1.2)))
-    assert d.rule == "read_sign" and d.index == 2, d.reasoning

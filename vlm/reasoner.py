@@ -23,8 +23,7 @@ the decision's reasoning lists the cues that moved it.
    (or naming its department) gives a cone; until a sign has told the way an unread sign nearby is
    read first; while following one, an unread sign further along is read. "Nearby" shrinks with
    every sign read here that showed no text (a poster taken for a sign) and grows back with every
-   sign that had text. Within ``spot_radius`` of a spot predicted by door numbers (step 5) no
-   sign is read first: the doors there come first.
+   sign that had text.
 5. **Door-number spots** ("following ascending/descending door number patterns ... skip doors"):
    the unvisited door or frontier nearest a predicted spot; a spot already looked at with nothing
    left near it is dropped.
@@ -568,14 +567,7 @@ class SymbolicReasoner:
         # prompt: "going to directions signs to narrow down regions").
         if rule == "nearest":
             told = goal is not None and heading is not None
-            # Door numbers that put the goal within a spot's radius of the robot have narrowed the
-            # region more than a sign would: the doors there come first (step 5).
-            at_spot = any(
-                ev.kind == "spot" and ev.spot is not None and robot.distance_to(ev.spot) <= self.spot_radius
-                for ev in evidence
-            )
-            fresh = goal is not None or not any(lm.category == SIGN and lm.visited for lm in lms)
-            if not told and not at_spot and fresh:
+            if not told and (goal is not None or not any(lm.category == SIGN and lm.visited for lm in lms)):
                 decision = read_nearby_sign("no sign has told me the way yet")
                 if decision is not None:
                     return decision
