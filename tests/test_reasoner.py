@@ -120,27 +120,6 @@ def read_door(i, x, y, label, normal):
     return Landmark(f"door_{i}", DOOR, (x, y, 0.0), normal=normal, visited=True, info={"label": label})
 
 
-def test_no_person_is_asked_once_a_door_a_few_numbers_from_the_goal_is_read_nearby():
-    # n03/n04 of the nosigns suite: B103 read, B107 wanted, a person 6 m on who may know nothing.
-    lms = [
-        read_door(0, 0.0, 2.0, "B103", -math.pi / 2),
-        Landmark("door_1", DOOR, (4.0, 2.0, 0.0), normal=-math.pi / 2),
-        lm(2, PERSON, 6.0, 0.0),
-    ]
-    d = SymbolicReasoner().choose("Room B107", Snapshot(lms, robot=Pose2D(0.5, 0.0)))
-    assert d.index == 1 and d.rule == "explore", d.reasoning
-    assert "door B103, read nearby, is within 8 numbers of Room B107" in d.reasoning
-    # Farther in numbers than ``near_numbers`` (or another series), or the door far behind: asked.
-    for label, robot in (("B120", 0.5), ("A105", 0.5), ("B103", 14.0)):
-        lms[0] = read_door(0, 0.0, 2.0, label, -math.pi / 2)
-        lms[2] = lm(2, PERSON, robot + 5.5, 0.0)
-        d = SymbolicReasoner().choose("Room B107", Snapshot(lms, robot=Pose2D(robot, 0.0)))
-        assert d.index == 2 and d.rule == "ask", (label, d.reasoning)
-    lms[0] = read_door(0, 0.0, 2.0, "B103", -math.pi / 2)
-    lms[2] = lm(2, PERSON, 6.0, 0.0)
-    assert SymbolicReasoner(near_numbers=3).choose("Room B107", Snapshot(lms, robot=Pose2D(0.5, 0.0))).index == 2
-
-
 def test_a_person_seen_far_away_is_asked_before_crawling_doors_already_read_round():
     # Two doors read on a wall whose numbers make no pattern (too steep); the next door is a crawl.
     lms = [

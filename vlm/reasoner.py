@@ -585,19 +585,12 @@ class SymbolicReasoner:
 
         # 4b. No sign has told the way yet: read one nearby before following weaker cues (the paper's
         # prompt: "going to directions signs to narrow down regions").
-        # Not once a door a few numbers from the goal has been read here (below, step 9).
-        close = self._near_goal(ctx) if rule == "nearest" else None
         if rule == "nearest":
             told = goal is not None and heading is not None
             if not told and (goal is not None or not any(lm.category == SIGN and lm.visited for lm in lms)):
                 decision = read_nearby_sign("no sign has told me the way yet")
-                if decision is not None and close is None:
-                    return decision
                 if decision is not None:
-                    reasons.append(
-                        f"door {close}, read nearby, is within {self.near_numbers} numbers of {name}, so I read "
-                        "the doors beside it before any sign"
-                    )
+                    return decision
         # 4c. Following a sign: a sign further along (at the next junction) refines the direction.
         elif heading is not None:
             decision = read_nearby_sign(f"I follow {heading.what}", ahead_of=heading)
@@ -677,6 +670,7 @@ class SymbolicReasoner:
 
         # 9. Nothing known: ask a person nearby, or read a sign nearby. Not a person once a door a
         # few numbers from the goal has been read here: the doors beside it tell the way sooner.
+        close = self._near_goal(ctx) if rule == "nearest" else None
         if close is not None and any(lms[i].category == PERSON for i in unvisited):
             reasons.append(
                 f"door {close}, read nearby, is within {self.near_numbers} numbers of {name}, so I read the doors "
@@ -694,15 +688,13 @@ class SymbolicReasoner:
                     f"person nearby, so I ask for directions. Chosen landmark: [{i}]",
                     "ask",
                 )
-            decision = read_nearby_sign("know nothing about where it is") if close is None else None
+            decision = read_nearby_sign("know nothing about where it is")
             if decision is not None:
                 return decision
 
         # 10. Nothing known, or nothing left along the sign's / note's direction: the belief decides
         # (the best value per metre), not the nearest landmark.
         if rule == "nearest":
-            if close is not None:
-                pool = [i for i in pool if lms[i].category != SIGN] or pool
             i, why = self._explore(ctx, belief, pool, ask=close is None)
             reasons.append(why)
             return decide(i, "explore")
