@@ -302,9 +302,6 @@ class SymbolicReasoner:
             last door read, ``gap`` numbers short of the goal's range, reads the doors from there on
             (two skips from one door read would pass the goal).
         same_door: metres; an unvisited door this close to a read one is taken as the same door.
-        near_numbers: with a read door of the goal's own series at most this many numbers from it
-            within ``recalibrate`` metres, no person is asked when nothing else is known (step 9):
-            the doors beside it give the way sooner than a walk to someone who may not know.
         cues: the cue models to run; every registered cue (:func:`reasonnav.vlm.cues.default_cues`)
             when None.
         trust: trust overrides by cue name (for the default cues).
@@ -330,7 +327,6 @@ class SymbolicReasoner:
         read_window: int = 8,
         metres_per_number: float = 3.0,
         same_door: float = 1.2,
-        near_numbers: int = 8,
         cues: list[Cue] | None = None,
         trust: dict[str, float] | None = None,
         explore_values: ExploreValues | None = None,
@@ -349,7 +345,6 @@ class SymbolicReasoner:
         self.read_window = read_window
         self.metres_per_number = metres_per_number
         self.same_door = same_door
-        self.near_numbers = near_numbers
         self.explore_values = explore_values or ExploreValues()
         gradient = {
             "min_gradient": min_gradient,
@@ -440,21 +435,6 @@ class SymbolicReasoner:
             f" ({empty} of the {real + empty} signs read here showed no text, so I turn aside for one "
             f"only within {reach:.1f} m)"
         )
-
-    def _near_goal(self, ctx: CueContext) -> str | None:
-        """The nearest read door of the goal's series within ``near_numbers`` of it and ``recalibrate`` m.
-
-        Returns its label as text, or None when there is none (or the goal is no room number).
-        """
-        goal = ctx.goal
-        if goal is None:
-            return None
-        near = [
-            (ctx.robot.distance_to(lm.xy), str(n))
-            for lm, n in read_doors(ctx.lms, goal.series)
-            if abs(n.number - goal.number) <= self.near_numbers and ctx.robot.distance_to(lm.xy) <= self.recalibrate
-        ]
-        return min(near)[1] if near else None
 
     # -- main --------------------------------------------------------------------------------
     def choose(self, target: str, snapshot: Snapshot) -> Decision:
@@ -668,19 +648,12 @@ class SymbolicReasoner:
                 reasons.append(why)
                 return decide(i, rule)
 
-        # 9. Nothing known: ask a person nearby, or read a sign nearby. Not a person once a door a
-        # few numbers from the goal has been read here: the doors beside it tell the way sooner.
-        close = self._near_goal(ctx) if rule == "nearest" else None
-        if close is not None and any(lms[i].category == PERSON for i in unvisited):
-            reasons.append(
-                f"door {close}, read nearby, is within {self.near_numbers} numbers of {name}, so I read the doors "
-                "beside it before asking anyone"
-            )
+        # 9. Nothing known: ask a person nearby, or read a sign nearby.
         if rule == "nearest":
             people = [
                 i for i in unvisited if lms[i].category == PERSON and robot.distance_to(lms[i].xy) <= self.ask_radius
             ]
-            if people and close is None:
+            if people:
                 i = nearest(people)
                 return Decision(
                     i,
@@ -695,7 +668,7 @@ class SymbolicReasoner:
         # 10. Nothing known, or nothing left along the sign's / note's direction: the belief decides
         # (the best value per metre), not the nearest landmark.
         if rule == "nearest":
-            i, why = self._explore(ctx, belief, pool, ask=close is None)
+            i, why = self._explore(ctx, belief, pool)
             reasons.append(why)
             return decide(i, "explore")
         preferred = [i for i in pool if lms[i].category in (DOOR, FRONTIER)] or pool
