@@ -100,6 +100,7 @@ class ChooseLandmark(RobotBehaviour):
         super().__init__(name=name)
         self.trajectory = trajectory
         self.snapshot: Snapshot | None = None
+        self._frozen: Snapshot | None = None
         self.image: Any = None
         self.image_path: str | None = None
         self._call: PendingCall | None = None
@@ -127,6 +128,8 @@ class ChooseLandmark(RobotBehaviour):
         else:
             refresh_frontiers(self.robot, self.bank)
         self.snapshot = self.bank.snapshot(self.robot.pose(), self.robot.floor())
+        # What the backend is given: the bank as it is now, not as the stream moves it meanwhile.
+        self._frozen = self.snapshot.frozen()
         if not self.snapshot.unvisited_indices() and not (self.config.allow_visited and self.snapshot.landmarks):
             return
         self.target = keys.target_text(self.read(keys.GOAL), self.read(keys.GOAL_ROOM))
@@ -158,7 +161,7 @@ class ChooseLandmark(RobotBehaviour):
             image = self.image
         self._call = PendingCall(
             backend.choose_landmark,
-            (self.target, self.snapshot, image, self.config.use_json),
+            (self.target, self._frozen, image, self.config.use_json),
             self.now(),
             self.config.decision_latency,
             self.calls,

@@ -8,9 +8,10 @@ into a :class:`Snapshot`, whose list order is the landmark index the decider see
 
 from __future__ import annotations
 
+import copy
 import json
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
 from reasonnav.types import Pose2D, wrap_angle
@@ -209,6 +210,17 @@ class Snapshot:
     def prompt_json_text(self) -> str:
         """:meth:`to_prompt_json` as the text pasted into the decision prompt."""
         return json.dumps(self.to_prompt_json(), indent=1)
+
+    def frozen(self) -> Snapshot:
+        """A copy whose landmarks (and their info) are copies: the bank as it is now.
+
+        The low-level stream keeps moving the bank's landmarks (every detection refines a
+        position) while a decision call runs in its worker thread; a backend given this copy
+        sees the bank as it was when the decision began, whatever the host's speed, so an
+        episode does not depend on how the threads happened to interleave.
+        """
+        lms = [replace(lm, info=copy.deepcopy(lm.info)) for lm in self.landmarks]
+        return Snapshot(landmarks=lms, robot=self.robot, floor=self.floor)
 
     def unvisited_indices(self) -> list[int]:
         """Indices the decider may choose."""

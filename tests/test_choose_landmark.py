@@ -165,3 +165,44 @@ def test_the_backend_gets_the_robots_own_map_and_pose():
         assert abs(pose.x - h.robot.pose().x) < 0.5
     finally:
         h.close()
+
+
+def test_the_backend_sees_the_bank_as_it_was_when_the_decision_began():
+    # The stream moves landmarks (each detection refines a position) while the decision call runs
+    # in its worker thread; what the backend reasons over must not depend on how the threads interleave.
+    import threading
+
+    release = threading.Event()
+    seen: dict[str, list] = {}
+
+    class SlowBackend(ScriptedIndexBackend):
+        def choose_landmark(self, target, snapshot, map_image, use_json=True):
+            release.wait(10.0)
+            seen["positions"] = [lm.position for lm in snapshot.landmarks]
+            seen["labels"] = [lm.info.get("label") for lm in snapshot.landmarks]
+            return self.inner.choose_landmark(target, snapshot, map_image, use_json)
+
+    h = SimHarness("small", start=(6.0, 1.2, 0.0), goal="103")
+    try:
+        h.look(2.0)
+        h.backend = SlowBackend([])
+        leaf = ChooseLandmark()
+        moved: dict[str, tuple] = {}
+
+        def move_while_the_call_runs() -> bool:
+            if leaf._call is not None and not release.is_set():
+                lm = h.bank.objects()[0]
+                moved["before"] = lm.position
+                lm.position = (lm.position[0] + 5.0, lm.position[1], lm.position[2])  # as Tracker._write does
+                lm.info["label"] = "moved"  # as a skill's attach would
+                moved["after"] = lm.position
+                release.set()
+            return False
+
+        assert h.run(leaf, max_time=10.0, until=move_while_the_call_runs) == Status.SUCCESS
+        assert moved, "the decision call never ran"
+        assert moved["before"] in seen["positions"] and moved["after"] not in seen["positions"]
+        assert "moved" not in seen["labels"]
+    finally:
+        release.set()
+        h.close()
