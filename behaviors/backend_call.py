@@ -35,6 +35,7 @@ class CallTracker:
 
     def __init__(self) -> None:
         self._pending: dict[int, tuple[concurrent.futures.Future[Any], float, float | None]] = {}
+        self._released: set[int] = set()
         self.completed = 0
 
     def begin(self, future: concurrent.futures.Future[Any], started: float, latency: float | None) -> None:
@@ -45,15 +46,27 @@ class CallTracker:
         """Forget a call (done or abandoned)."""
         if self._pending.pop(id(future), None) is not None:
             self.completed += 1
+        self._released.discard(id(future))
 
     def hold(self, now: float) -> bool:
-        """Whether the simulated clock should wait for a call still computing at robot time ``now``."""
-        for fut, started, latency in list(self._pending.values()):
-            if fut.done():
-                continue
-            if latency is None or now - started >= latency:
-                return True
-        return False
+        """Whether the simulated clock should wait at robot time ``now`` (the runner asks after each tick).
+
+        It waits for a call still computing once its modelled time is up, and, once, for a call
+        whose time is up that finished after its leaf last looked (during that tick): the next
+        tick, at the same robot time, collects it. So a call is collected at the first tick its
+        modelled time is up, whenever it finished in wall time; without the second rule a call
+        finishing during a tick was collected one tick later, and episodes depended on the host's
+        speed (a cold OCR model, another process on the cores).
+        """
+        hold = False
+        for key, (fut, started, latency) in list(self._pending.items()):
+            up = latency is None or now - started >= latency - 1e-9
+            if not fut.done():
+                hold = hold or up
+            elif up and latency is not None and key not in self._released:
+                self._released.add(key)  # once: a call nobody collects does not hold the clock for ever
+                hold = True
+        return hold
 
     def wait(self, timeout: float) -> None:
         """Block the runner (never a leaf) up to ``timeout`` wall seconds for pending calls to finish."""
