@@ -24,6 +24,10 @@ the decision's reasoning lists the cues that moved it.
    read first; while following one, an unread sign further along is read. "Nearby" shrinks with
    every sign read here that showed no text (a poster taken for a sign) and grows back with every
    sign that had text.
+   **Across the corridor**: before a wall's numbering (steps 5 and 7) is followed with no sign's
+   direction, an unread door close by across the corridor from the read ones is read, when no door
+   on its wall has been read nearby: one wall's numbers say nothing about the other's (a U-shaped
+   run comes back along it, or each side is numbered apart).
 5. **Door-number spots** ("following ascending/descending door number patterns ... skip doors"):
    the unvisited door or frontier nearest a predicted spot; a spot already looked at with nothing
    left near it is dropped.
@@ -63,7 +67,7 @@ from reasonnav.perception.landmarks import (
     Landmark,
     Snapshot,
 )
-from reasonnav.types import OccupancyGrid, Pose2D
+from reasonnav.types import OccupancyGrid, Pose2D, wrap_angle
 from reasonnav.vlm.belief import BeliefMap
 from reasonnav.vlm.cues import Cue, CueContext, Evidence, Heading, default_cues, in_cone, read_doors
 from reasonnav.vlm.cues.directory import DIRECTORY
@@ -205,6 +209,20 @@ def behind_a_door(xy: tuple[float, float], doors: list[Landmark], depth: float =
     return False
 
 
+def _faces(a: Landmark, b: Landmark, reach: float) -> bool:
+    """Whether door ``b`` is across the corridor from door ``a``.
+
+    Opposite normals (within 30 degrees), 1-8 m in front of ``a`` and at most ``reach`` metres
+    along its wall.
+    """
+    assert a.normal is not None and b.normal is not None
+    if abs(wrap_angle(a.normal - b.normal - math.pi)) > math.radians(30.0):
+        return False
+    nx, ny = math.cos(a.normal), math.sin(a.normal)
+    dx, dy = b.xy[0] - a.xy[0], b.xy[1] - a.xy[1]
+    return 1.0 <= dx * nx + dy * ny <= 8.0 and abs(-dx * ny + dy * nx) <= reach
+
+
 def _furthest_step(heading: Heading, ahead: list[int], lms: list[Landmark], robot: Pose2D, step: float) -> int:
     """Of ``ahead``, the one furthest along ``heading`` within ``step`` metres (off the line counts half).
 
@@ -302,6 +320,8 @@ class SymbolicReasoner:
             last door read, ``gap`` numbers short of the goal's range, reads the doors from there on
             (two skips from one door read would pass the goal).
         same_door: metres; an unvisited door this close to a read one is taken as the same door.
+        across_reach: metres; before following one wall's numbering, an unread door across the
+            corridor this close (path) is read first, when no door on its wall has been read nearby.
         cues: the cue models to run; every registered cue (:func:`reasonnav.vlm.cues.default_cues`)
             when None.
         trust: trust overrides by cue name (for the default cues).
@@ -327,6 +347,7 @@ class SymbolicReasoner:
         read_window: int = 8,
         metres_per_number: float = 3.0,
         same_door: float = 1.2,
+        across_reach: float = 5.0,
         cues: list[Cue] | None = None,
         trust: dict[str, float] | None = None,
         explore_values: ExploreValues | None = None,
@@ -345,6 +366,7 @@ class SymbolicReasoner:
         self.read_window = read_window
         self.metres_per_number = metres_per_number
         self.same_door = same_door
+        self.across_reach = across_reach
         self.explore_values = explore_values or ExploreValues()
         gradient = {
             "min_gradient": min_gradient,
@@ -577,6 +599,19 @@ class SymbolicReasoner:
             if decision is not None:
                 return decision
 
+        # 4d. The numbers of one wall say nothing about the wall across the corridor (a U-shaped run
+        # comes back along it; some buildings number each side apart): before following one wall's
+        # numbers away, the door across, when close, is read.
+        if rule == "nearest" and (first("spot") is not None or first("numbering") is not None):
+            across = self._door_across(ctx, pool)
+            if across is not None:
+                reasons.append(
+                    f"the doors read here are on one wall, whose numbers say nothing about the wall across the "
+                    f"corridor; landmark {across}, a door across it, is {dist(lms[across].xy):.1f} m away, "
+                    "so I read it first"
+                )
+                return decide(across, "across")
+
         # 5. Door-number spots (a prediction already checked on the ground is dropped). The spot is a
         # door on the anchor's wall, seen from the corridor: a frontier in a room behind a read door
         # or behind the spot's own wall is no place to look from, unless nothing else is left.
@@ -679,6 +714,35 @@ class SymbolicReasoner:
         else:  # the numbering's way is used up: anywhere
             reasons.append(f"nothing lies along the corridor that way; {why}")
         return decide(i, rule)
+
+    def _door_across(self, ctx: CueContext, pool: list[int]) -> int | None:
+        """The nearest unread door across the corridor from the read doors of the goal's series, or None.
+
+        A candidate is a door of ``pool`` within ``across_reach`` metres (path) of the robot that
+        faces a read door of the goal's series within ``recalibrate`` metres of the robot (opposite
+        normals, 1-8 m in front of it and at most ``across_reach`` along its wall), on a wall where
+        no door (of any series) has been read within ``recalibrate`` metres of the robot. Doors
+        without a normal are never taken.
+        """
+        lms, robot, goal, dist = ctx.lms, ctx.robot, ctx.goal, ctx.dist
+        if goal is None:
+            return None
+        near = [
+            lm for lm, _ in read_doors(lms) if lm.normal is not None and robot.distance_to(lm.xy) <= self.recalibrate
+        ]
+        ids = {lm.id for lm in near}
+        walls = [lm for lm, _ in read_doors(lms, goal.series) if lm.id in ids]
+        best: tuple[float, int] | None = None
+        for i in pool:
+            c = lms[i]
+            if c.category != DOOR or c.normal is None or any(same_wall(c, r) for r in near):
+                continue
+            d = dist(c.xy)
+            if d > self.across_reach or not any(_faces(r, c, self.across_reach) for r in walls):
+                continue
+            if best is None or d < best[0]:
+                best = (d, i)
+        return best[1] if best is not None else None
 
     def _explore(self, ctx: CueContext, belief: BeliefMap, pool: list[int], ask: bool = True) -> tuple[int, str]:
         """The landmark with the most expected value per metre of travel when no cue gives a way.
