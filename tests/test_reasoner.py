@@ -498,3 +498,42 @@ def test_a_persons_direction_does_not_count_numbers_passed_on_the_way():
     ahead = [lm(2, DOOR, 25.0, 2.4), lm(3, FRONTIER, 14.5, 1.2)]
     d = SymbolicReasoner().choose("Room 3012", Snapshot([person, last, *ahead], robot=Pose2D(26.0, 1.2), floor=3))
     assert d.index == 3 and "skip the doors here" in d.reasoning, d.reasoning
+
+
+def _west_end(*extra):
+    # A110 and A111 read on the south wall (facing North), one unread door across on the north wall.
+    return [
+        _door(0, 5.4, 0.0, "A110", math.pi / 2),
+        _door(1, 1.8, 0.0, "A111", math.pi / 2),
+        _door(2, 2.1, 2.4, None, -math.pi / 2, visited=False),
+        lm(3, FRONTIER, 15.0, 1.2),
+        *extra,
+    ]
+
+
+def test_before_following_one_walls_numbers_the_door_across_is_read():
+    # The south wall's numbers fall going East, towards A101; but a U-shaped run comes back along the
+    # north wall, so A101 may be the door across. It is 1.5 m away: read it before going East.
+    d = SymbolicReasoner().choose("Room A101", Snapshot(_west_end(), robot=Pose2D(1.2, 1.2), floor=1))
+    assert d.index == 2 and d.rule == "across"
+    assert "across" in d.reasoning
+
+
+def test_the_door_across_is_not_read_once_its_wall_is_read_nearby():
+    lms = _west_end(_door(4, 6.0, 2.4, "A102", -math.pi / 2))
+    d = SymbolicReasoner().choose("Room A101", Snapshot(lms, robot=Pose2D(1.2, 1.2), floor=1))
+    assert d.rule != "across" and d.index != 2
+
+
+def test_a_far_door_across_is_not_turned_back_for():
+    lms = _west_end()
+    d = SymbolicReasoner().choose("Room A101", Snapshot(lms, robot=Pose2D(9.0, 1.2), floor=1))
+    assert d.rule != "across"
+    d = SymbolicReasoner(across_reach=10.0).choose("Room A101", Snapshot(lms, robot=Pose2D(9.0, 1.2), floor=1))
+    assert d.rule == "across" and d.index == 2
+
+
+def test_the_door_across_gives_way_to_a_signs_direction():
+    sign = lm(4, SIGN, 3.0, 2.3, visited=True, directions={**empty_directions(), "East": ["A101-A105"]})
+    d = SymbolicReasoner().choose("Room A101", Snapshot(_west_end(sign), robot=Pose2D(1.2, 1.2), floor=1))
+    assert d.rule != "across" and d.index == 3
