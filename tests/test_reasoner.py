@@ -537,3 +537,15 @@ def test_the_door_across_gives_way_to_a_signs_direction():
     sign = lm(4, SIGN, 3.0, 2.3, visited=True, directions={**empty_directions(), "East": ["A101-A105"]})
     d = SymbolicReasoner().choose("Room A101", Snapshot(_west_end(sign), robot=Pose2D(1.2, 1.2), floor=1))
     assert d.rule != "across" and d.index == 3
+
+
+def test_odd_and_even_sides_need_no_door_read_across():
+    # 3002 and 3004 on the south wall: the odd numbers are across, interleaved; nothing to learn there.
+    lms = [
+        _door(0, 5.4, 0.0, "3004", math.pi / 2),
+        _door(1, 1.8, 0.0, "3002", math.pi / 2),
+        _door(2, 2.1, 2.4, None, -math.pi / 2, visited=False),
+        lm(3, FRONTIER, 15.0, 1.2),
+    ]
+    d = SymbolicReasoner().choose("Room 3017", Snapshot(lms, robot=Pose2D(1.2, 1.2), floor=3))
+    assert d.rule != "across" and d.index == 3

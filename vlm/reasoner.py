@@ -25,9 +25,10 @@ the decision's reasoning lists the cues that moved it.
    every sign read here that showed no text (a poster taken for a sign) and grows back with every
    sign that had text.
    **Across the corridor**: before a wall's numbering (steps 5 and 7) is followed with no sign's
-   direction, an unread door close by across the corridor from the read ones is read, when no door
-   on its wall has been read nearby: one wall's numbers say nothing about the other's (a U-shaped
-   run comes back along it, or each side is numbered apart).
+   direction, an unread door close by across the corridor from the read ones is read, when the
+   read wall is numbered one by one (consecutive numbers, not odd / even) and no door on the other
+   wall has been read nearby: such a wall's numbers say nothing about the other's (a U-shaped run
+   comes back along it, or each side is numbered apart).
 5. **Door-number spots** ("following ascending/descending door number patterns ... skip doors"):
    the unvisited door or frontier nearest a predicted spot; a spot already looked at with nothing
    left near it is dropped.
@@ -320,8 +321,9 @@ class SymbolicReasoner:
             last door read, ``gap`` numbers short of the goal's range, reads the doors from there on
             (two skips from one door read would pass the goal).
         same_door: metres; an unvisited door this close to a read one is taken as the same door.
-        across_reach: metres; before following one wall's numbering, an unread door across the
-            corridor this close (path) is read first, when no door on its wall has been read nearby.
+        across_reach: metres; before following the numbering of a wall numbered one by one, an
+            unread door across the corridor this close (path) is read first, when no door on its wall
+            has been read nearby.
         cues: the cue models to run; every registered cue (:func:`reasonnav.vlm.cues.default_cues`)
             when None.
         trust: trust overrides by cue name (for the default cues).
@@ -716,13 +718,15 @@ class SymbolicReasoner:
         return decide(i, rule)
 
     def _door_across(self, ctx: CueContext, pool: list[int]) -> int | None:
-        """The nearest unread door across the corridor from the read doors of the goal's series, or None.
+        """The nearest unread door across the corridor from a wall numbered one by one, or None.
 
+        The wall: read doors of the goal's series within ``recalibrate`` metres of the robot, two of
+        them consecutive numbers (differing by 1, at most 10 m apart) on it. Its numbers do not
+        interleave with the other side's (as odd / even sides do), so they say nothing about it.
         A candidate is a door of ``pool`` within ``across_reach`` metres (path) of the robot that
-        faces a read door of the goal's series within ``recalibrate`` metres of the robot (opposite
-        normals, 1-8 m in front of it and at most ``across_reach`` along its wall), on a wall where
-        no door (of any series) has been read within ``recalibrate`` metres of the robot. Doors
-        without a normal are never taken.
+        faces such a door (opposite normals, 1-8 m in front of it and at most ``across_reach``
+        along its wall), on a wall where no door (of any series) has been read within
+        ``recalibrate`` metres of the robot. Doors without a normal are never taken.
         """
         lms, robot, goal, dist = ctx.lms, ctx.robot, ctx.goal, ctx.dist
         if goal is None:
@@ -731,7 +735,12 @@ class SymbolicReasoner:
             lm for lm, _ in read_doors(lms) if lm.normal is not None and robot.distance_to(lm.xy) <= self.recalibrate
         ]
         ids = {lm.id for lm in near}
-        walls = [lm for lm, _ in read_doors(lms, goal.series) if lm.id in ids]
+        series = [(lm, n.number) for lm, n in read_doors(lms, goal.series) if lm.id in ids]
+        # Only a wall numbered one by one (no interleaving with the wall across, as odd / even sides do).
+        walls = [
+            a for a, na in series
+            if any(abs(na - nb) == 1 and math.dist(a.xy, b.xy) <= 10.0 and same_wall(a, b) for b, nb in series)
+        ]
         best: tuple[float, int] | None = None
         for i in pool:
             c = lms[i]
