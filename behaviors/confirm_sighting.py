@@ -6,14 +6,22 @@ signs). Three hits of the tracker can come from such reports; standing in front 
 a real one is detected again within a few frames, a false one is not. Checking that costs a
 robot second or two instead of a whole label search (seven head poses) at a door that is not
 there.
+
+From close by a door fills the frame and its box scores low, while its room-label plate beside it
+is still detected well (nosigns: from 1.3 m, 12 degrees off the door's bearing, the door passed the
+score threshold in 0 of 10 frames and its plate in 9), so for a door a plate detected within
+``plate_radius`` of it confirms it too: a wall panel has no plate.
 """
 
 from __future__ import annotations
+
+import math
 
 from py_trees.common import Status
 
 from reasonnav.behaviors import keys
 from reasonnav.behaviors.base import RobotBehaviour
+from reasonnav.perception.landmarks import DOOR, ROOM_LABEL, Landmark
 
 
 class ConfirmSighting(RobotBehaviour):
@@ -32,19 +40,25 @@ class ConfirmSighting(RobotBehaviour):
         seconds: robot seconds to wait for a new detection (default 2.0: 10 stream frames at 5 Hz).
         recent: a detection this many seconds before the leaf starts counts (default 1.0).
         max_hits: landmarks detected more often than this pass without a check (default 6).
+        plate_radius: metres; a room label seen this close to a door (lately or within ``seconds``)
+            confirms the door (default 1.5; 0 turns it off).
     """
 
     READS = (keys.LANDMARK,)
     NEEDS = ("robot", "bank")
 
     def __init__(self, name: str = "ConfirmSighting", seconds: float = 2.0, recent: float = 1.0,
-                 max_hits: int = 6) -> None:
+                 max_hits: int = 6, plate_radius: float = 1.5) -> None:
         super().__init__(name=name)
-        if seconds < 0 or recent < 0:
-            raise ValueError(f"ConfirmSighting: seconds and recent must be >= 0, got {seconds}, {recent}")
+        if seconds < 0 or recent < 0 or plate_radius < 0:
+            raise ValueError(
+                f"ConfirmSighting: seconds, recent and plate_radius must be >= 0, got {seconds}, {recent}, "
+                f"{plate_radius}"
+            )
         self.seconds = float(seconds)
         self.recent = float(recent)
         self.max_hits = int(max_hits)
+        self.plate_radius = float(plate_radius)
         self._t0 = 0.0
 
     def initialise(self) -> None:
@@ -62,7 +76,21 @@ class ConfirmSighting(RobotBehaviour):
         if lm.last_seen >= self._t0 - self.recent:
             self.feedback_message = f"{lm.id} seen {self.now() - lm.last_seen:.1f} s ago"
             return Status.SUCCESS
+        plate = self._plate(lm)
+        if plate is not None:
+            self.feedback_message = f"{lm.id}: its room label {plate.id} seen {self.now() - plate.last_seen:.1f} s ago"
+            return Status.SUCCESS
         if self.now() - self._t0 >= self.seconds:
-            return self.fail(f"{lm.id} not detected again from close by in {self.seconds:g} s: "
+            return self.fail(f"{lm.id} (nor a room label beside it) not detected again from close by in "
+                             f"{self.seconds:g} s: "
                              "taken for a false detection", landmark=lm.id)
         return Status.RUNNING
+
+    def _plate(self, lm: Landmark) -> Landmark | None:
+        """A room label within ``plate_radius`` of door ``lm`` seen since the check began (or lately)."""
+        if lm.category != DOOR or self.plate_radius <= 0 or self.bank is None:
+            return None
+        for plate in self.bank.objects(ROOM_LABEL):
+            if plate.last_seen >= self._t0 - self.recent and math.dist(plate.xy, lm.xy) <= self.plate_radius:
+                return plate
+        return None

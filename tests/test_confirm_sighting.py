@@ -50,3 +50,24 @@ def test_a_door_that_is_not_there_fails_after_the_wait(harness: SimHarness) -> N
 def test_bad_arguments() -> None:
     with pytest.raises(ValueError, match="seconds"):
         ConfirmSighting(seconds=-1.0)
+
+
+def test_a_door_whose_plate_is_seen_beside_it_is_confirmed(harness: SimHarness) -> None:
+    # From close by a door's box fills the frame and scores low, while its plate is still detected:
+    # the plate confirms the door. One 3 m off does not.
+    door = Landmark(id=harness.bank.new_id("door"), category="door", position=(8.0, -0.2, 1.0), floor=1,
+                    last_seen=0.0, hits=3)
+    harness.bank.upsert(door)
+    harness.look(1.5)
+    far = Landmark(id=harness.bank.new_id("room_label"), category="room_label", position=(11.0, -0.2, 1.4),
+                   floor=1, last_seen=harness.robot.clock(), hits=5)
+    harness.bank.upsert(far)
+    assert harness.run(ConfirmSighting(seconds=2.0), max_time=5.0, landmark=door.id) == Status.FAILURE
+    plate = Landmark(id=harness.bank.new_id("room_label"), category="room_label", position=(8.7, -0.2, 1.4),
+                     floor=1, last_seen=harness.robot.clock(), hits=5)
+    harness.bank.upsert(plate)
+    leaf = ConfirmSighting(seconds=2.0)
+    assert harness.run(leaf, max_time=5.0, landmark=door.id) == Status.SUCCESS
+    assert plate.id in leaf.feedback_message
+    assert harness.run(ConfirmSighting(seconds=2.0, plate_radius=0.0), max_time=5.0,
+                       landmark=door.id) == Status.FAILURE
