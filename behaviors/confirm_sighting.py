@@ -10,7 +10,10 @@ there.
 From close by a door fills the frame and its box scores low, while its room-label plate beside it
 is still detected well (nosigns: from 1.3 m, 12 degrees off the door's bearing, the door passed the
 score threshold in 0 of 10 frames and its plate in 9), so for a door a plate detected within
-``plate_radius`` of it confirms it too: a wall panel has no plate.
+``plate_radius`` of it confirms it too: a wall panel has no plate. And the robot faces where it
+believes the landmark is: with its pose estimate drifted (0.34 m there), a door 1.3 m away can lie
+at the frame's edge. So before giving up the head turns ``sweep`` radians towards the side the
+landmark lies on, for ``sweep_seconds`` more.
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ from py_trees.common import Status
 from reasonnav.behaviors import keys
 from reasonnav.behaviors.base import RobotBehaviour
 from reasonnav.perception.landmarks import DOOR, ROOM_LABEL, Landmark
+from reasonnav.types import wrap_angle
 
 
 class ConfirmSighting(RobotBehaviour):
@@ -42,28 +46,36 @@ class ConfirmSighting(RobotBehaviour):
         max_hits: landmarks detected more often than this pass without a check (default 6).
         plate_radius: metres; a room label seen this close to a door (lately or within ``seconds``)
             confirms the door (default 1.5; 0 turns it off).
+        sweep: radians the head turns towards the landmark's side when ``seconds`` pass without a
+            detection (default 0.3; 0 turns it off).
+        sweep_seconds: robot seconds to wait with the head turned (default 1.5).
     """
 
     READS = (keys.LANDMARK,)
     NEEDS = ("robot", "bank")
 
     def __init__(self, name: str = "ConfirmSighting", seconds: float = 2.0, recent: float = 1.0,
-                 max_hits: int = 6, plate_radius: float = 1.5) -> None:
+                 max_hits: int = 6, plate_radius: float = 1.5, sweep: float = 0.3,
+                 sweep_seconds: float = 1.5) -> None:
         super().__init__(name=name)
-        if seconds < 0 or recent < 0 or plate_radius < 0:
+        if min(seconds, recent, plate_radius, sweep, sweep_seconds) < 0:
             raise ValueError(
-                f"ConfirmSighting: seconds, recent and plate_radius must be >= 0, got {seconds}, {recent}, "
-                f"{plate_radius}"
+                f"ConfirmSighting: seconds, recent, plate_radius, sweep and sweep_seconds must be >= 0, got "
+                f"{seconds}, {recent}, {plate_radius}, {sweep}, {sweep_seconds}"
             )
         self.seconds = float(seconds)
         self.recent = float(recent)
         self.max_hits = int(max_hits)
         self.plate_radius = float(plate_radius)
+        self.sweep = float(sweep)
+        self.sweep_seconds = float(sweep_seconds)
         self._t0 = 0.0
+        self._head: tuple[float, float] | None = None  # the head's angles before the sweep, while turned
 
     def initialise(self) -> None:
         """Start the wait."""
         self._t0 = self.now()
+        self._head = None
 
     def update(self) -> Status:
         """SUCCESS on a recent or new detection; FAILURE when ``seconds`` pass without one."""
@@ -80,11 +92,26 @@ class ConfirmSighting(RobotBehaviour):
         if plate is not None:
             self.feedback_message = f"{lm.id}: its room label {plate.id} seen {self.now() - plate.last_seen:.1f} s ago"
             return Status.SUCCESS
-        if self.now() - self._t0 >= self.seconds:
+        waited = self.now() - self._t0
+        if waited >= self.seconds and self._head is None and self.sweep > 0 and self.sweep_seconds > 0:
+            pan, tilt = self.robot.pan_tilt()
+            pose = self.robot.pose()
+            err = wrap_angle(math.atan2(lm.xy[1] - pose.y, lm.xy[0] - pose.x) - pose.yaw - pan)
+            self._head = (pan, tilt)
+            self.robot.set_pan_tilt(pan + math.copysign(self.sweep, err), tilt)
+            self.feedback_message = f"{lm.id} not seen: head turned {math.degrees(self.sweep):.0f} deg towards it"
+        limit = self.seconds + (self.sweep_seconds if self._head is not None else 0.0)
+        if waited >= limit:
+            turned = f", head turned {math.degrees(self.sweep):.0f} deg towards it" if self._head is not None else ""
             return self.fail(f"{lm.id} (nor a room label beside it) not detected again from close by in "
-                             f"{self.seconds:g} s: "
-                             "taken for a false detection", landmark=lm.id)
+                             f"{limit:g} s{turned}: taken for a false detection", landmark=lm.id)
         return Status.RUNNING
+
+    def terminate(self, new_status: Status) -> None:
+        """Turn the head back where it was before the sweep."""
+        if self._head is not None and self.robot is not None:
+            self.robot.set_pan_tilt(*self._head)
+        self._head = None
 
     def _plate(self, lm: Landmark) -> Landmark | None:
         """A room label within ``plate_radius`` of door ``lm`` seen since the check began (or lately)."""

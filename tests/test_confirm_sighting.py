@@ -36,12 +36,21 @@ def test_a_door_that_is_not_there_fails_after_the_wait(harness: SimHarness) -> N
                      last_seen=0.0, hits=3)
     harness.bank.upsert(ghost)
     harness.look(1.5)
-    leaf = ConfirmSighting(seconds=2.0)
+    leaf = ConfirmSighting(seconds=2.0, sweep=0.0)
     t0 = harness.robot.clock()
     assert harness.run(leaf, max_time=5.0, landmark=ghost.id) == Status.FAILURE
     print(leaf.feedback_message)
     assert 1.9 <= harness.robot.clock() - t0 <= 2.5
     assert "false detection" in leaf.feedback_message
+    # With the head sweep (the default): 1.5 s more with the head turned, then back where it was.
+    leaf = ConfirmSighting(seconds=2.0)
+    head = harness.robot.pan_tilt()
+    t0 = harness.robot.clock()
+    assert harness.run(leaf, max_time=6.0, landmark=ghost.id) == Status.FAILURE
+    assert 3.4 <= harness.robot.clock() - t0 <= 4.0
+    assert "head turned 17 deg" in leaf.feedback_message
+    harness.run(py_trees.behaviours.Running(name="settle"), max_time=1.0)
+    assert abs(harness.robot.pan_tilt()[0] - head[0]) < 0.05
     # Seen many times on the way in: not questioned, whatever the last frames showed.
     harness.bank.get(ghost.id).hits = 20
     assert harness.run(ConfirmSighting(seconds=2.0), max_time=5.0, landmark=ghost.id) == Status.SUCCESS
