@@ -10,10 +10,11 @@ there.
 From close by a door fills the frame and its box scores low, while its room-label plate beside it
 is still detected well (nosigns: from 1.3 m, 12 degrees off the door's bearing, the door passed the
 score threshold in 0 of 10 frames and its plate in 9), so for a door a plate detected within
-``plate_radius`` of it confirms it too: a wall panel has no plate. And the robot faces where it
+``plate_radius`` of it confirms it too (a wall panel has no plate). And the robot faces where it
 believes the landmark is: with its pose estimate drifted (0.34 m there), a door 1.3 m away can lie
-at the frame's edge. So before giving up the head turns ``sweep`` radians towards the side the
-landmark lies on, for ``sweep_seconds`` more.
+at the frame's edge. So once ``seconds`` have passed without a detection, the head turns ``sweep``
+radians towards the side the landmark lies on for ``sweep_seconds`` more, and from then on a plate
+seen beside a door also confirms it. Both act only where the check would have failed.
 """
 
 from __future__ import annotations
@@ -44,8 +45,8 @@ class ConfirmSighting(RobotBehaviour):
         seconds: robot seconds to wait for a new detection (default 2.0: 10 stream frames at 5 Hz).
         recent: a detection this many seconds before the leaf starts counts (default 1.0).
         max_hits: landmarks detected more often than this pass without a check (default 6).
-        plate_radius: metres; a room label seen this close to a door (lately or within ``seconds``)
-            confirms the door (default 1.5; 0 turns it off).
+        plate_radius: metres; once ``seconds`` have passed, a room label seen this close to a door
+            (since the check began, or ``recent``) confirms the door (default 1.5; 0 turns it off).
         sweep: radians the head turns towards the landmark's side when ``seconds`` pass without a
             detection (default 0.3; 0 turns it off).
         sweep_seconds: robot seconds to wait with the head turned (default 1.5).
@@ -78,7 +79,7 @@ class ConfirmSighting(RobotBehaviour):
         self._head = None
 
     def update(self) -> Status:
-        """SUCCESS on a recent or new detection; FAILURE when ``seconds`` pass without one."""
+        """SUCCESS on a recent or new detection; FAILURE when ``seconds`` and the sweep pass without one."""
         lm = self.landmark()
         if lm is None:
             return self.fail("no landmark to confirm")
@@ -88,11 +89,11 @@ class ConfirmSighting(RobotBehaviour):
         if lm.last_seen >= self._t0 - self.recent:
             self.feedback_message = f"{lm.id} seen {self.now() - lm.last_seen:.1f} s ago"
             return Status.SUCCESS
-        plate = self._plate(lm)
+        waited = self.now() - self._t0
+        plate = self._plate(lm) if waited >= self.seconds else None
         if plate is not None:
             self.feedback_message = f"{lm.id}: its room label {plate.id} seen {self.now() - plate.last_seen:.1f} s ago"
             return Status.SUCCESS
-        waited = self.now() - self._t0
         if waited >= self.seconds and self._head is None and self.sweep > 0 and self.sweep_seconds > 0:
             pan, tilt = self.robot.pan_tilt()
             pose = self.robot.pose()
