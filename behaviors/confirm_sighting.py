@@ -8,8 +8,9 @@ robot second or two instead of a whole label search (seven head poses) at a door
 there.
 
 From close by a door fills the frame and its box scores low, while its room-label plate beside it
-is still detected well (nosigns: from 1.3 m, 12 degrees off the door's bearing, the door passed the
-score threshold in 0 of 10 frames and its plate in 9), so for a door a plate detected within
+is still detected well (nosigns A106 from 1.3 m: facing the door's true bearing, the door passed the
+score threshold in 2 of 10 frames and its plate in 9; 12 degrees off it, neither passed in any), so
+for a door a plate detected within
 ``plate_radius`` of it confirms it too (a wall panel has no plate). And the robot faces where it
 believes the landmark is: with its pose estimate drifted (0.34 m there), a door 1.3 m away can lie
 at the frame's edge. So once ``seconds`` have passed without a detection, the head turns ``sweep``
@@ -30,7 +31,7 @@ from reasonnav.types import wrap_angle
 
 
 class ConfirmSighting(RobotBehaviour):
-    """SUCCESS when the landmark was detected often, lately, or again within ``seconds``.
+    """SUCCESS when the landmark was detected often, lately, or again within ``seconds`` (or the sweep).
 
     Uses the landmark's ``hits`` and ``last_seen`` (robot clock, written by the tracker on every
     matched detection), so it needs the low-level stream to run alongside; the head stays where
