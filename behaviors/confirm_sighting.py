@@ -26,6 +26,7 @@ from py_trees.common import Status
 
 from reasonnav.behaviors import keys
 from reasonnav.behaviors.base import RobotBehaviour
+from reasonnav.behaviors.geometry import pan_tilt_towards
 from reasonnav.perception.landmarks import DOOR, ROOM_LABEL, Landmark
 from reasonnav.types import wrap_angle
 
@@ -97,11 +98,13 @@ class ConfirmSighting(RobotBehaviour):
             return Status.SUCCESS
         if waited >= self.seconds and self._head is None and self.sweep > 0 and self.sweep_seconds > 0:
             pan, tilt = self.robot.pan_tilt()
-            pose = self.robot.pose()
-            err = wrap_angle(math.atan2(lm.xy[1] - pose.y, lm.xy[0] - pose.x) - pose.yaw - pan)
+            towards, _ = pan_tilt_towards(self.robot.pose(), lm.position, 0.0)
             self._head = (pan, tilt)
-            self.robot.set_pan_tilt(pan + math.copysign(self.sweep, err), tilt)
+            self.robot.set_pan_tilt(pan + math.copysign(self.sweep, wrap_angle(towards - pan)), tilt)
             self.feedback_message = f"{lm.id} not seen: head turned {math.degrees(self.sweep):.0f} deg towards it"
+            # A retry of the check: counted in the episode's recoveries (result.json, console, tables).
+            self.log.write("retry", subtree=f"{self.name} (head turn)", failed=self.name, recovery="head turn",
+                           landmark=lm.id, attempt=2, retries=1)
         limit = self.seconds + (self.sweep_seconds if self._head is not None else 0.0)
         if waited >= limit:
             turned = f", head turned {math.degrees(self.sweep):.0f} deg towards it" if self._head is not None else ""

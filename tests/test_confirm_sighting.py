@@ -7,6 +7,7 @@ import pytest
 from py_trees.common import Status
 
 from reasonnav.behaviors.confirm_sighting import ConfirmSighting
+from reasonnav.eplog import recovery_counts
 from reasonnav.perception.landmarks import Landmark
 from reasonnav.trees.harness import SimHarness
 
@@ -49,6 +50,8 @@ def test_a_door_that_is_not_there_fails_after_the_wait(harness: SimHarness) -> N
     assert harness.run(leaf, max_time=6.0, landmark=ghost.id) == Status.FAILURE
     assert 3.4 <= harness.robot.clock() - t0 <= 4.0
     assert "head turned 17 deg" in leaf.feedback_message
+    # The head turn is a retry of the check: it counts among the episode's recoveries.
+    assert recovery_counts(harness.log.records) == {"ConfirmSighting (head turn)": 1}
     harness.run(py_trees.behaviours.Running(name="settle"), max_time=1.0)
     assert abs(harness.robot.pan_tilt()[0] - head[0]) < 0.05
     # Seen many times on the way in: not questioned, whatever the last frames showed.
