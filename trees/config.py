@@ -51,7 +51,7 @@ class TreeConfig:
     door_standoff: float = 1.6
     sign_standoff: float = 1.6
     sign_read_distance: float = 1.2
-    person_standoff: float = 2.0
+    person_standoff: float = 1.1
     elevator_standoff: float = 1.0
     closer_distance: float = 1.15
     label_search_radius: float = 1.6

@@ -576,10 +576,7 @@ class SymbolicReasoner:
         def read_nearby_sign(why: str, ahead_of: Heading | None = None) -> Decision | None:
             signs = [i for i in unvisited if lms[i].category == SIGN and robot.distance_to(lms[i].xy) <= reach]
             if ahead_of is not None:
-                # Further along: past the sign followed, and not behind the robot (a sign beside
-                # it, within 1 m back, still counts).
-                rp = ahead_of.progress((robot.x, robot.y))
-                signs = [i for i in signs if ahead_of.progress(lms[i].xy) >= max(2.0, rp - 1.0)]
+                signs = [i for i in signs if ahead_of.progress(lms[i].xy) >= 2.0]
             if not signs:
                 return None
             i = nearest(signs)
