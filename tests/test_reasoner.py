@@ -323,6 +323,16 @@ def test_a_sign_further_along_is_read():
     assert d.index == 1 and d.rule == "read_sign"
 
 
+def test_a_sign_the_robot_has_just_passed_is_still_read():
+    # Following a sign east, the robot has passed a sign 3 m back (at the junction it just
+    # crossed): it is read. Measured: skipping such signs lost hospital h02 in the paper preset,
+    # where the sign at the wing's mouth behind the robot said "3005-3016 North" (docs/benchmark.md,
+    # "Issue 17, ninth pass").
+    lms = [_east_sign(), lm(1, SIGN, 8.0, 2.2), lm(2, FRONTIER, 20.0, 1.2)]
+    d = SymbolicReasoner().choose("Room 3037", Snapshot(lms, robot=Pose2D(11.0, 1.2), floor=3))
+    assert d.index == 1 and d.rule == "read_sign"
+
+
 def test_a_vague_note_does_not_override_a_sign():
     person = lm(1, PERSON, 0.0, 8.0, visited=True, note="Note: Go South; it is room 3037.")
     lms = [

@@ -15,6 +15,9 @@ def test_person_subtree_directions_note_and_directory_answer():
         tree = create_person_subtree(h.config)
         assert h.run(tree, max_time=60.0, landmark=nurse.id) == Status.SUCCESS
         print(py_trees.display.unicode_tree(tree, show_status=True))
+        # Asked from a conversational distance (person_standoff, 2 m), not from arm's length.
+        gap = h.robot.pose().distance_to(h.bank.get(nurse.id).xy)
+        assert abs(gap - h.config.person_standoff) <= 0.5, gap
         asked = [d["text"] for d in h.robot.dialogue if d["speaker"] == "robot"]
         assert "Hi, I am a delivery robot! Do you know where Room 101 is?" in asked
         note = h.bank.get(nurse.id).info["note"]
