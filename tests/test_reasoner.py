@@ -317,6 +317,15 @@ def test_following_a_sign_reads_a_door_when_none_read_nearby():
     assert d.index == 1
 
 
+def test_a_door_just_past_the_sign_across_the_corridor_is_on_the_signs_way():
+    # The sign (north wall) points East; the door on the south wall 1.3 m past it lies 59 degrees
+    # off the sign's direction, outside its cone, but along the corridor the sign points down
+    # (multifloor-all b14: the goal's door, passed for 650 s; docs/benchmark.md, ninth pass).
+    lms = [_east_sign("3025-3034"), lm(1, DOOR, 1.3, 0.0), lm(2, FRONTIER, 17.0, 1.2), lm(3, DOOR, 1.0, -4.0)]
+    d = SymbolicReasoner().choose("Room 3025", Snapshot(lms, robot=Pose2D(0.5, 1.2), floor=3))
+    assert d.index == 1 and d.rule == "sign"
+
+
 def test_a_sign_further_along_is_read():
     lms = [_east_sign(), lm(1, SIGN, 8.0, 2.2), lm(2, FRONTIER, 11.0, 1.2), lm(3, SIGN, -6.0, 2.2)]
     d = SymbolicReasoner().choose("Room 3037", Snapshot(lms, robot=Pose2D(3.0, 1.2), floor=3))
