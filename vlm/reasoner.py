@@ -20,11 +20,11 @@ the decision's reasoning lists the cues that moved it.
    anywhere (the doors here cannot be the goal).
 3. **Series**: unread doors among read doors of another wing's series are left out.
 4. **Signs** ("follow those directions. This will take precedence"): the sign row listing the goal
-   (or naming its department) gives a cone, widened near the sign to the corridor it points down
-   (a door just past the sign on the wall across is on the way); until a sign has told the way an
-   unread sign nearby is read first; while following one, an unread sign further along is read.
-   "Nearby" shrinks with every sign read here that showed no text (a poster taken for a sign) and
-   grows back with every sign that had text.
+   (or naming its department) gives a cone, widened near the sign to the doors of the corridor it
+   points down (a door just past the sign on the wall across is on the way); until a sign has
+   told the way an unread sign nearby is read first; while following one, an unread sign further
+   along is read. "Nearby" shrinks with every sign read here that showed no text (a poster taken
+   for a sign) and grows back with every sign that had text.
    **Across the corridor**: before a wall's numbering (steps 5 and 7) is followed with no sign's
    direction, an unread door close by across the corridor from the read ones is read, when the
    read wall is numbered one by one (consecutive numbers, not odd / even) and no door on the other
@@ -561,11 +561,13 @@ class SymbolicReasoner:
             heading = sign.heading
             origin, yaw = heading.origin, heading.yaw
             # The cone's apex is the sign, but the corridor it points down starts beside it: a door
-            # just past the sign on the wall across lies outside the cone and along the way.
+            # just past the sign on the wall across lies outside the cone and along the way. (Only
+            # doors: a frontier there is a side opening, which the sign does not point down.)
             cone = [
                 i for i in base
                 if in_cone(origin, yaw, lms[i].xy, self.sign_cone)
-                or (heading.progress(lms[i].xy) >= 0.5 and heading.lateral(lms[i].xy) <= self.corridor_band)
+                or (lms[i].category == DOOR and heading.progress(lms[i].xy) >= 0.5
+                    and heading.lateral(lms[i].xy) <= self.corridor_band)
             ]
             if not cone:
                 cone = [i for i in base if in_cone(origin, yaw, lms[i].xy, math.pi / 2 - 1e-6)]
