@@ -1302,6 +1302,7 @@ def _plots(records: list[EpisodeRecord], rows: list[dict[str, Any]], out_dir: Pa
     traj_dir.mkdir(exist_ok=True)
     for task in tasks:
         fig, ax = plt.subplots(figsize=(6, 4))
+        drawn = 0
         for r in records:
             if r.task != task:
                 continue
@@ -1309,9 +1310,13 @@ def _plots(records: list[EpisodeRecord], rows: list[dict[str, Any]], out_dir: Pa
             if pts:
                 xs, ys = zip(*pts, strict=False)
                 ax.plot(xs, ys, label=f"{r.ablation} ({'ok' if r.success else 'fail'})", linewidth=1.2)
+                drawn += 1
         ax.set_aspect("equal")
         ax.set_title(f"task {task}")
-        ax.legend(fontsize=7)
+        if drawn:
+            ax.legend(fontsize=7)
+        else:  # say so rather than draw an empty frame
+            ax.text(0.5, 0.5, "no poses in the episode logs", ha="center", va="center", transform=ax.transAxes)
         fig.tight_layout()
         fig.savefig(traj_dir / f"{task}.png", dpi=100)
         plt.close(fig)
