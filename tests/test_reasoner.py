@@ -342,6 +342,25 @@ def test_a_sign_the_robot_has_just_passed_is_still_read():
     assert d.index == 1 and d.rule == "read_sign"
 
 
+def test_a_passed_sign_is_not_turned_back_for_when_the_numbers_put_the_goal_ahead():
+    # Following a sign east, doors 3027 and 3029 on the south wall put 3037 near x = 22, ahead of
+    # the robot: a sign 5 m back is not worth the walk (multifloor m03 turned back 8 m for a poster
+    # it had passed, with the goal's spot ahead; docs/benchmark.md, "Issue 17, tenth pass").
+    lms = [
+        _east_sign(),
+        _door(1, 6.0, -0.2, "3027", math.pi / 2),
+        _door(2, 10.0, -0.2, "3029", math.pi / 2),
+        lm(3, SIGN, 8.0, 2.2),
+        lm(4, FRONTIER, 21.0, 1.2),
+    ]
+    d = SymbolicReasoner().choose("Room 3037", Snapshot(lms, robot=Pose2D(13.0, 1.2), floor=3))
+    assert d.index == 4 and d.rule == "gradient", d.reasoning
+    # A sign beside the robot, or ahead of it, is still read on the way.
+    lms[3] = lm(3, SIGN, 12.5, 2.2)
+    d = SymbolicReasoner().choose("Room 3037", Snapshot(lms, robot=Pose2D(13.0, 1.2), floor=3))
+    assert d.index == 3 and d.rule == "read_sign", d.reasoning
+
+
 def test_a_vague_note_does_not_override_a_sign():
     person = lm(1, PERSON, 0.0, 8.0, visited=True, note="Note: Go South; it is room 3037.")
     lms = [

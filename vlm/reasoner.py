@@ -23,7 +23,8 @@ the decision's reasoning lists the cues that moved it.
    (or naming its department) gives a cone, widened near the sign to the doors of the corridor it
    points down (a door just past the sign on the wall across is on the way); until a sign has
    told the way an unread sign nearby is read first; while following one, an unread sign further
-   along is read. "Nearby" shrinks with every sign read here that showed no text (a poster taken
+   along is read, one the robot has passed included, unless the door numbers' spot lies ahead
+   along the way. "Nearby" shrinks with every sign read here that showed no text (a poster taken
    for a sign) and grows back with every sign that had text.
    **Across the corridor**: before a wall's numbering (steps 5 and 7) is followed with no sign's
    direction, an unread door close by across the corridor from the read ones is read, when the
@@ -325,6 +326,9 @@ class SymbolicReasoner:
         across_reach: metres; before following the numbering of a wall numbered one by one, an
             unread door across the corridor this close (path) is read first, when no door on its wall
             has been read nearby.
+        behind_margin: metres; while following a sign with the door numbers' spot further along its
+            way, an unread sign more than this far behind the robot (along the way) is not turned
+            back for.
         cues: the cue models to run; every registered cue (:func:`reasonnav.vlm.cues.default_cues`)
             when None.
         trust: trust overrides by cue name (for the default cues).
@@ -351,6 +355,7 @@ class SymbolicReasoner:
         metres_per_number: float = 3.0,
         same_door: float = 1.2,
         across_reach: float = 5.0,
+        behind_margin: float = 1.0,
         cues: list[Cue] | None = None,
         trust: dict[str, float] | None = None,
         explore_values: ExploreValues | None = None,
@@ -370,6 +375,7 @@ class SymbolicReasoner:
         self.metres_per_number = metres_per_number
         self.same_door = same_door
         self.across_reach = across_reach
+        self.behind_margin = behind_margin
         self.explore_values = explore_values or ExploreValues()
         gradient = {
             "min_gradient": min_gradient,
@@ -586,6 +592,17 @@ class SymbolicReasoner:
             signs = [i for i in unvisited if lms[i].category == SIGN and robot.distance_to(lms[i].xy) <= reach]
             if ahead_of is not None:
                 signs = [i for i in signs if ahead_of.progress(lms[i].xy) >= 2.0]
+                # A sign the robot has passed may stand at the junction it should have turned at, so
+                # it is worth turning back for; but not when the door numbers already put the goal
+                # further along the way (a spot ahead): the way is known, the sign is behind.
+                rp = ahead_of.progress((robot.x, robot.y))
+                if any(
+                    ahead_of.progress(ev.spot) > rp + self.behind_margin
+                    and ahead_of.lateral(ev.spot) <= self.corridor_band
+                    for ev in evidence
+                    if ev.kind == "spot" and ev.spot is not None
+                ):
+                    signs = [i for i in signs if ahead_of.progress(lms[i].xy) >= rp - self.behind_margin]
             if not signs:
                 return None
             i = nearest(signs)
