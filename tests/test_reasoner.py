@@ -361,6 +361,23 @@ def test_a_passed_sign_is_not_turned_back_for_when_the_numbers_put_the_goal_ahea
     assert d.index == 3 and d.rule == "read_sign", d.reasoning
 
 
+def test_a_room_whose_door_was_read_is_no_way_on():
+    # Door 3021 (read, not the goal) opens north off the corridor; the frontier behind it is inside
+    # room 3021. The frontier south (an opening with no door seen) is taken instead, although it is
+    # further (multifloor m02 walked round room 203 looking for 204; docs/benchmark.md, tenth pass).
+    lms = [
+        _door(0, 8.0, 2.4, "3021", -math.pi / 2),
+        lm(1, FRONTIER, 7.5, 4.5),
+        lm(2, FRONTIER, 7.0, -2.5),
+        lm(3, FRONTIER, 25.0, 1.2),
+    ]
+    d = SymbolicReasoner().choose("Room 3037", Snapshot(lms, robot=Pose2D(8.0, 1.2), floor=3))
+    assert d.index == 2, d.reasoning
+    # With nothing else left, the room is explored after all.
+    d = SymbolicReasoner().choose("Room 3037", Snapshot(lms[:2], robot=Pose2D(8.0, 1.2), floor=3))
+    assert d.index == 1, d.reasoning
+
+
 def test_a_vague_note_does_not_override_a_sign():
     person = lm(1, PERSON, 0.0, 8.0, visited=True, note="Note: Go South; it is room 3037.")
     lms = [

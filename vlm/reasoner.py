@@ -50,7 +50,9 @@ the decision's reasoning lists the cues that moved it.
    crawling"), an unread sign, or a long frontier (it rules out the most of the building), before
    the nearest door.
 
-It never chooses a visited landmark, nor a second landmark for a door already read.
+It never chooses a visited landmark, nor a second landmark for a door already read, nor (unless
+nothing else is left) a frontier inside a room whose door has been read: that room is not the
+goal, and a person does not walk round it looking for another.
 """
 
 from __future__ import annotations
@@ -510,6 +512,12 @@ class SymbolicReasoner:
         movable = [i for i in unvisited if lms[i].category in (DOOR, FRONTIER, SIGN)]
         others = [i for i in unvisited if lms[i].category not in (PERSON, ELEVATOR)]
         base = movable or others or unvisited
+        # A room whose door has been read (it is not the goal) is no way on: a frontier inside it,
+        # behind the read door, is left out unless nothing else is left.
+        read_rooms = [lm for lm, _ in read_doors(lms) if lm.normal is not None]
+        if read_rooms:
+            outside = [i for i in base if lms[i].category != FRONTIER or not behind_a_door(lms[i].xy, read_rooms)]
+            base = outside or base
 
         # 1. A staff name with no room yet: the staff directory (a web page) gives the room at once.
         ev = first("directory")
