@@ -343,9 +343,9 @@ def test_a_sign_the_robot_has_just_passed_is_still_read():
 
 
 def test_a_passed_sign_is_not_turned_back_for_when_the_numbers_put_the_goal_ahead():
-    # Following a sign east, doors 3027 and 3029 on the south wall put 3037 near x = 22, ahead of
-    # the robot: a sign 5 m back is not worth the walk (multifloor m03 turned back 8 m for a poster
-    # it had passed, with the goal's spot ahead; docs/benchmark.md, "Issue 17, tenth pass").
+    # Following a sign east, doors 3027 and 3029 on the south wall put 3037 near (26, -0.2), ahead
+    # of the robot: a sign 5 m back is not worth the walk (multifloor m03 turned back 8 m for a
+    # poster it had passed, with the goal's spot ahead; docs/benchmark.md, "Issue 17, tenth pass").
     lms = [
         _east_sign(),
         _door(1, 6.0, -0.2, "3027", math.pi / 2),
@@ -358,6 +358,13 @@ def test_a_passed_sign_is_not_turned_back_for_when_the_numbers_put_the_goal_ahea
     # A sign beside the robot, or ahead of it, is still read on the way.
     lms[3] = lm(3, SIGN, 12.5, 2.2)
     d = SymbolicReasoner().choose("Room 3037", Snapshot(lms, robot=Pose2D(13.0, 1.2), floor=3))
+    assert d.index == 3 and d.rule == "read_sign", d.reasoning
+    # A spot the robot has checked with nothing near it is a failed prediction (step 5 drops it):
+    # then it is no reason to pass a sign by. The robot stands 5 m from the spot, the only frontier
+    # is 9 m past it, and the sign 4 m behind the robot is read.
+    lms[3] = lm(3, SIGN, 17.0, 2.2)
+    lms[4] = lm(4, FRONTIER, 35.0, 1.2)
+    d = SymbolicReasoner().choose("Room 3037", Snapshot(lms, robot=Pose2D(21.0, 1.2), floor=3))
     assert d.index == 3 and d.rule == "read_sign", d.reasoning
 
 
@@ -375,6 +382,16 @@ def test_a_room_whose_door_was_read_is_no_way_on():
     assert d.index == 2, d.reasoning
     # With nothing else left, the room is explored after all.
     d = SymbolicReasoner().choose("Room 3037", Snapshot(lms[:2], robot=Pose2D(8.0, 1.2), floor=3))
+    assert d.index == 1, d.reasoning
+    # Behind a door not read yet, the room may be the goal: the door or the frontier behind it is
+    # taken, not the opening across.
+    unread = lm(0, DOOR, 8.0, 2.4)
+    unread.normal = -math.pi / 2
+    d = SymbolicReasoner().choose("Room 3037", Snapshot([unread] + lms[1:], robot=Pose2D(8.0, 1.2), floor=3))
+    assert d.index in (0, 1), d.reasoning
+    # A door with the goal's number (3037 for 3037A) may open onto the goal's suite: its room stays in.
+    suite = [_door(0, 8.0, 2.4, "3037", -math.pi / 2)] + lms[1:]
+    d = SymbolicReasoner().choose("Room 3037A", Snapshot(suite, robot=Pose2D(8.0, 1.2), floor=3))
     assert d.index == 1, d.reasoning
 
 

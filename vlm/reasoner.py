@@ -18,14 +18,17 @@ the decision's reasoning lists the cues that moved it.
    unread sign nearby, the latest sign row naming the elevator (forward only), a person nearby,
    else the landmark that tells most per metre among frontiers outside rooms, signs and people
    anywhere (the doors here cannot be the goal).
-3. **Series**: unread doors among read doors of another wing's series are left out.
+3. **Series**: unread doors among read doors of another wing's series are left out. Then a
+   frontier inside a room whose door has been read (not the goal's number) is left out, unless
+   nothing else is left: that room is not the goal.
 4. **Signs** ("follow those directions. This will take precedence"): the sign row listing the goal
    (or naming its department) gives a cone, widened near the sign to the doors of the corridor it
    points down (a door just past the sign on the wall across is on the way); until a sign has
    told the way an unread sign nearby is read first; while following one, an unread sign further
-   along is read, one the robot has passed included, unless the door numbers' spot lies ahead
-   along the way. "Nearby" shrinks with every sign read here that showed no text (a poster taken
-   for a sign) and grows back with every sign that had text.
+   along is read, one the robot has passed included, unless the door numbers' spot (step 5's)
+   lies ahead along the way: then a sign over 1 m behind the robot is not turned back for.
+   "Nearby" shrinks with every sign read here that showed no text (a poster taken for a sign) and
+   grows back with every sign that had text.
    **Across the corridor**: before a wall's numbering (steps 5 and 7) is followed with no sign's
    direction, an unread door close by across the corridor from the read ones is read, when the
    read wall is numbered one by one (consecutive numbers, not odd / even) and no door on the other
@@ -50,9 +53,7 @@ the decision's reasoning lists the cues that moved it.
    crawling"), an unread sign, or a long frontier (it rules out the most of the building), before
    the nearest door.
 
-It never chooses a visited landmark, nor a second landmark for a door already read, nor (unless
-nothing else is left) a frontier inside a room whose door has been read: that room is not the
-goal, and a person does not walk round it looking for another.
+It never chooses a visited landmark, nor a second landmark for a door already read.
 """
 
 from __future__ import annotations
@@ -328,9 +329,9 @@ class SymbolicReasoner:
         across_reach: metres; before following the numbering of a wall numbered one by one, an
             unread door across the corridor this close (path) is read first, when no door on its wall
             has been read nearby.
-        behind_margin: metres; while following a sign with the door numbers' spot further along its
-            way, an unread sign more than this far behind the robot (along the way) is not turned
-            back for.
+        behind_margin: metres; while following a sign with the door numbers' spot (the one step 5
+            takes) more than this far ahead of the robot along its way, an unread sign more than this
+            far behind the robot (along the way) is not turned back for.
         cues: the cue models to run; every registered cue (:func:`reasonnav.vlm.cues.default_cues`)
             when None.
         trust: trust overrides by cue name (for the default cues).
@@ -512,12 +513,6 @@ class SymbolicReasoner:
         movable = [i for i in unvisited if lms[i].category in (DOOR, FRONTIER, SIGN)]
         others = [i for i in unvisited if lms[i].category not in (PERSON, ELEVATOR)]
         base = movable or others or unvisited
-        # A room whose door has been read (it is not the goal) is no way on: a frontier inside it,
-        # behind the read door, is left out unless nothing else is left.
-        read_rooms = [lm for lm, _ in read_doors(lms) if lm.normal is not None]
-        if read_rooms:
-            outside = [i for i in base if lms[i].category != FRONTIER or not behind_a_door(lms[i].xy, read_rooms)]
-            base = outside or base
 
         # 1. A staff name with no room yet: the staff directory (a web page) gives the room at once.
         ev = first("directory")
@@ -561,6 +556,16 @@ class SymbolicReasoner:
                 base = kept
                 used.append(wing)
                 reasons.append(wing.text)
+        # A room whose door has been read (it is not the goal) is no way on: a frontier inside it,
+        # behind the read door, is left out unless nothing else is left. (A door with the goal's
+        # number, 3037 for 3037A, may open onto the goal's suite: its room stays in.)
+        read_rooms = [
+            lm for lm, n in read_doors(lms)
+            if lm.normal is not None and not (goal is not None and n.series == goal.series and n.number == goal.number)
+        ]
+        if read_rooms:
+            outside = [i for i in base if lms[i].category != FRONTIER or not behind_a_door(lms[i].xy, read_rooms)]
+            base = outside or base
         pool = base
         rule = "nearest"
         heading: Heading | None = None
@@ -595,6 +600,7 @@ class SymbolicReasoner:
                 reasons.append(f"{sign.text} but nothing unvisited lies that way")
 
         reach, posters = self._sign_reach(lms)
+        spot_step = self._spot_step(ctx, evidence, pool)
 
         def read_nearby_sign(why: str, ahead_of: Heading | None = None) -> Decision | None:
             signs = [i for i in unvisited if lms[i].category == SIGN and robot.distance_to(lms[i].xy) <= reach]
@@ -604,11 +610,11 @@ class SymbolicReasoner:
                 # it is worth turning back for; but not when the door numbers already put the goal
                 # further along the way (a spot ahead): the way is known, the sign is behind.
                 rp = ahead_of.progress((robot.x, robot.y))
-                if any(
-                    ahead_of.progress(ev.spot) > rp + self.behind_margin
-                    and ahead_of.lateral(ev.spot) <= self.corridor_band
-                    for ev in evidence
-                    if ev.kind == "spot" and ev.spot is not None
+                spot = spot_step[0].spot if spot_step is not None else None
+                if (
+                    spot is not None
+                    and ahead_of.progress(spot) > rp + self.behind_margin
+                    and ahead_of.lateral(spot) <= self.corridor_band
                 ):
                     signs = [i for i in signs if ahead_of.progress(lms[i].xy) >= rp - self.behind_margin]
             if not signs:
@@ -648,25 +654,9 @@ class SymbolicReasoner:
                 )
                 return decide(across, "across")
 
-        # 5. Door-number spots (a prediction already checked on the ground is dropped). The spot is a
-        # door on the anchor's wall, seen from the corridor: a frontier in a room behind a read door
-        # or behind the spot's own wall is no place to look from, unless nothing else is left.
-        faced = [lm for lm in lms if lm.category == DOOR and lm.normal is not None]
-        for ev in (e for e in evidence if e.kind == "spot"):
-            px, py = ev.spot
-            ranked = sorted(pool, key=lambda i: (math.hypot(lms[i].xy[0] - px, lms[i].xy[1] - py), i))
-            door_or_frontier = [i for i in ranked if lms[i].category in (DOOR, FRONTIER)] or ranked
-            normal = ev.data.get("normal")
-            walls = faced + ([Landmark("spot", DOOR, (px, py, 0.0), normal=normal)] if normal is not None else [])
-            door_or_frontier = [
-                i for i in door_or_frontier if lms[i].category != FRONTIER or not behind_a_door(lms[i].xy, walls)
-            ] or door_or_frontier
-            if not door_or_frontier:
-                break
-            i = door_or_frontier[0]
-            gap = math.hypot(lms[i].xy[0] - px, lms[i].xy[1] - py)
-            if gap > self.spot_radius and checked((px, py), robot, self._grid, self.spot_radius):
-                continue
+        # 5. Door-number spots (a prediction already checked on the ground is dropped).
+        if spot_step is not None:
+            ev, i = spot_step
             used.append(ev)
             reasons.append(f"{ev.text}; landmark {i} is the unvisited {lms[i].category} closest to that spot")
             return decide(i, "gradient")
@@ -750,6 +740,38 @@ class SymbolicReasoner:
         else:  # the numbering's way is used up: anywhere
             reasons.append(f"nothing lies along the corridor that way; {why}")
         return decide(i, rule)
+
+    def _spot_step(self, ctx: CueContext, evidence: list[Evidence], pool: list[int]) -> tuple[Evidence, int] | None:
+        """Step 5's choice: the first door-number spot still worth going to, and its landmark.
+
+        The landmark is the unvisited door or frontier of ``pool`` closest to the spot. The spot is
+        a door on the anchor's wall, seen from the corridor: a frontier in a room behind a read door
+        or behind the spot's own wall is no place to look from, unless nothing else is left. A spot
+        the robot has checked on the ground (:func:`~reasonnav.vlm.cues.visited.checked`) with no
+        candidate within ``spot_radius`` of it is a failed prediction and is passed over.
+
+        Returns:
+            (the spot's evidence, the landmark's index), or None when no spot is left.
+        """
+        lms, robot = ctx.lms, ctx.robot
+        faced = [lm for lm in lms if lm.category == DOOR and lm.normal is not None]
+        for ev in (e for e in evidence if e.kind == "spot"):
+            px, py = ev.spot
+            ranked = sorted(pool, key=lambda i: (math.hypot(lms[i].xy[0] - px, lms[i].xy[1] - py), i))
+            door_or_frontier = [i for i in ranked if lms[i].category in (DOOR, FRONTIER)] or ranked
+            normal = ev.data.get("normal")
+            walls = faced + ([Landmark("spot", DOOR, (px, py, 0.0), normal=normal)] if normal is not None else [])
+            door_or_frontier = [
+                i for i in door_or_frontier if lms[i].category != FRONTIER or not behind_a_door(lms[i].xy, walls)
+            ] or door_or_frontier
+            if not door_or_frontier:
+                return None
+            i = door_or_frontier[0]
+            gap = math.hypot(lms[i].xy[0] - px, lms[i].xy[1] - py)
+            if gap > self.spot_radius and checked((px, py), robot, self._grid, self.spot_radius):
+                continue
+            return ev, i
+        return None
 
     def _door_across(self, ctx: CueContext, pool: list[int]) -> int | None:
         """The nearest unread door across the corridor from a wall numbered one by one, or None.
