@@ -380,9 +380,11 @@ def test_a_room_whose_door_was_read_is_no_way_on():
     ]
     d = SymbolicReasoner().choose("Room 3037", Snapshot(lms, robot=Pose2D(8.0, 1.2), floor=3))
     assert d.index == 2, d.reasoning
-    # With nothing else left, the room is explored after all.
+    assert "1 frontier(s) inside rooms whose doors I have read are no way on" in d.reasoning
+    # With nothing else left, the room is explored after all, and the reasoning says so.
     d = SymbolicReasoner().choose("Room 3037", Snapshot(lms[:2], robot=Pose2D(8.0, 1.2), floor=3))
     assert d.index == 1, d.reasoning
+    assert "only frontiers inside rooms whose doors I have read are left" in d.reasoning
     # Behind a door not read yet, the room may be the goal: the door or the frontier behind it is
     # taken, not the opening across.
     unread = lm(0, DOOR, 8.0, 2.4)

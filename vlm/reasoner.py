@@ -565,7 +565,13 @@ class SymbolicReasoner:
         ]
         if read_rooms:
             outside = [i for i in base if lms[i].category != FRONTIER or not behind_a_door(lms[i].xy, read_rooms)]
-            base = outside or base
+            if not outside:
+                reasons.append("only frontiers inside rooms whose doors I have read are left, so I look there")
+            elif len(outside) < len(base):
+                reasons.append(
+                    f"{len(base) - len(outside)} frontier(s) inside rooms whose doors I have read are no way on"
+                )
+                base = outside
         pool = base
         rule = "nearest"
         heading: Heading | None = None
